@@ -31,7 +31,7 @@ constraint and the N or pitch that would satisfy it.
 """
 
 import math
-from dataclasses import asdict, dataclass, field as dc_field
+from dataclasses import asdict, dataclass, field as dc_field, replace
 
 import astropy.units as u
 import numpy as np
@@ -43,7 +43,7 @@ from .grid import Grid
 from .propagators import (_support_radius, angular_spectrum, chirp_sampling_ratio, fresnel_ir,
                           magnification, zoom_fresnel)
 
-__all__ = ["Step", "Plan", "Propagation", "plan_propagation", "plan_for_field", "execute",
+__all__ = ["Step", "Plan", "Propagation", "plan_propagation", "plan_for_field", "source_bandwidth", "execute",
            "absorbing_boundary"]
 
 _GIB = 1024**3
@@ -65,6 +65,8 @@ class Step:
     screen : index of the phase screen applied after the step, or None.
     absorb : apply the super-Gaussian absorbing boundary after the step.
     reason : which constraint selected this method.
+    band_limit : angular-spectrum steps: apply the Matsushima–Shimobaba band limit
+        (isolated sources; off for periodic fields, whose wrap-around is physical).
     """
 
     kind: str
@@ -78,6 +80,7 @@ class Step:
     screen: int | None = None
     absorb: bool = False
     reason: str = ""
+    band_limit: bool = True
 
     @property
     def pad(self) -> int:
@@ -101,6 +104,8 @@ class Plan:
     constraints: tuple = ()
     screen_z: tuple = ()
     dtype: str = "complex128"
+    source_bandwidth: float = math.inf
+    periodic: bool = False
 
     @property
     def output_grid(self) -> Grid:
@@ -182,6 +187,14 @@ class _Problem:
     budget: int
     pad_max: int
     n_min: int
+    bandwidth: float = math.inf
+    periodic: bool = False
+
+    @property
+    def f_max(self) -> float:
+        """Highest spatial frequency [1/m] the sampled source carries per axis: its
+        measured band limit, at most the grid's Nyquist frequency 1/(2 dx)."""
+        return min(self.bandwidth, 0.5 / self.dx)
 
 
 # Rough throughputs for the cost model (seconds); only their ratios matter for the choice:
@@ -203,22 +216,35 @@ def _even_ceil(x: float) -> int:
     return n + (n % 2)
 
 
-def _constraint(name, value, limit, note="") -> dict:
-    return {"name": name, "value": float(value), "limit": float(limit),
-            "satisfied": bool(value <= limit * (1 + 1e-12)), "note": note}
+def _constraint(name, value, limit, note="", need_dx=None, need_n=None) -> dict:
+    """One checked constraint; ``need_dx`` / ``need_n``: the source pitch [m] / grid side
+    at which it would hold (used to suggest a sampling when nothing fits)."""
+    ok = bool(value <= limit * (1 + 1e-12))
+    c = {"name": name, "value": float(value), "limit": float(limit), "satisfied": ok, "note": note}
+    if not ok and need_dx is not None:
+        c["need_dx"] = float(need_dx)
+    if not ok and need_n is not None:
+        c["need_n"] = int(need_n)
+    return c
 
 
 def _far_candidate(p: _Problem, kind: str):
-    """zoom-fresnel or fresnel-ir: chirp constraint, output pitch, cost."""
+    """zoom-fresnel or fresnel-ir: chirp and alias constraints, output pitch, cost."""
+    if p.periodic:
+        return [_constraint(f"{kind}: isolated source (1 = periodic field)", 1.0, 0.0,
+                            "far-field methods assume a field that is zero outside its support")], [], math.inf, 0
     c_res = p.curvature + 1.0 / p.z
     ratio = chirp_sampling_ratio(c_res, p.wavelength, p.d1 / 2, p.dx)
     cons = [_constraint(f"{kind}: residual chirp phase step per pixel / π", ratio, 1.0,
-                        f"need dx <= {p.dx / max(ratio, 1e-300):.4g} m" if ratio > 1 else "")]
+                        f"need dx <= {p.dx / max(ratio, 1e-300):.4g} m" if ratio > 1 else "",
+                        need_dx=p.dx / max(ratio, 1e-300))]
     dx_nyq = p.wavelength * abs(p.z) / (p.oversample * p.d1)
     dx2 = min(dx_nyq, p.window / p.n_min) if p.window_dx is None else p.window_dx
     cons.append(_constraint(f"{kind}: output pitch / far-field Nyquist pitch λz/D1",
                             dx2 * p.d1 / (p.wavelength * abs(p.z)), 1.0))
     n2 = max(_even_ceil(p.window / dx2), 2)
+    dx2 = p.window / n2 if p.window_dx is None else dx2  # the output window is exactly the request
+    cons.append(_alias_constraint(p, kind, abs(c_res), n2 * dx2))
     if kind == "zoom-fresnel":
         cost = _mft_seconds(p.n, n2) + (p.n**2 * _EXP_S if c_res != 0 else 0.0)
         mem = p.itemsize * (2 * p.n**2 + 2 * p.n * n2 + n2**2)
@@ -235,6 +261,24 @@ def _far_candidate(p: _Problem, kind: str):
     return cons, [step] + extra, cost, mem
 
 
+def _alias_constraint(p: _Problem, kind: str, c_res: float, extent: float) -> dict:
+    """The sampled Fresnel sum is periodic in the output with period λ|z|/dx: the
+    integrand's highest frequency, f_src + |c + 1/z| r_max/λ + (W/2)/(λ|z|), must stay
+    below 1/dx − f_src, i.e. below 1/(2 dx) for a source not band-limited on the grid
+    (Poisson summation of the matrix-Fourier sum; Schmidt 2010 §6.2 and §7.2)."""
+    chirp_f = c_res * (p.d1 / 2) / p.wavelength
+    kernel_f = (extent / 2) / (p.wavelength * abs(p.z))
+    value = p.dx * (p.f_max + chirp_f + kernel_f)
+    if _hard_edged(p):
+        dx_ok = 0.5 / (chirp_f + kernel_f)
+    else:
+        dx_ok = 1.0 / (p.bandwidth + chirp_f + kernel_f)
+    return _constraint(f"{kind}: output window inside the alias-free period λz/dx "
+                       "(dx · highest integrand frequency)", value, 1.0,
+                       f"window {extent:.4g} m vs period {p.wavelength * abs(p.z) / p.dx:.4g} m"
+                       + (f"; need dx <= {dx_ok:.4g} m" if value > 1 + 1e-12 else ""), need_dx=dx_ok)
+
+
 def _near_candidate(p: _Problem):
     """Angular spectrum on the source pitch (rescaled by M), then resample to the window."""
     m = magnification(p.curvature, p.z)
@@ -242,21 +286,72 @@ def _near_candidate(p: _Problem):
         return [_constraint("angular-spectrum: 1/|M|, M = 1 + cz (z is the source's focus)",
                             1 / max(abs(m), 1e-300), 1e9, "a transfer-function step cannot reach a focus")], \
             [], math.inf, 0
+    if p.periodic:
+        return _periodic_candidate(p, m)
     z_e, win_e = p.z / m, p.window / abs(m)
-    spread = p.wavelength * abs(z_e) / p.dx
-    n_need = max(p.n, (p.d1 / 2 + win_e / 2) / p.dx + spread / (2 * p.dx), spread / p.dx)
+    spread = 2 * p.wavelength * abs(z_e) * p.f_max  # lateral reach of the highest carried frequency
+    f_need = min(p.f_max, (p.d1 + win_e) / (2 * p.wavelength * abs(z_e)))
+    n_need = max(p.n, (p.d1 / 2 + win_e / 2) / p.dx + spread / (2 * p.dx), spread / p.dx,
+                 _band_limit_width(z_e, f_need, p.wavelength) / p.dx)
     pad = max(1, int(math.ceil(n_need / p.n - 1e-9)))
-    cons = [_constraint("angular-spectrum: transfer-function sampling λ|z_e|/(L dx)",
-                        spread / (pad * p.n * p.dx), 1.0, f"z_e = {z_e:.4g} m"),
-            _constraint("angular-spectrum: padding needed for no wrap-around (Schmidt eq. 7.28)",
-                        pad, p.pad_max, f"need N_fft >= {n_need:.0f}")]
     n_fft = pad * p.n
+    cons = [_reach_constraint(p, z_e, win_e),
+            _constraint("angular-spectrum: transfer-function sampling 2λ|z_e| f_max/(L dx)",
+                        spread / (n_fft * p.dx), 1.0, f"z_e = {z_e:.4g} m"),
+            _constraint("angular-spectrum: highest frequency reaching the window / band limit "
+                        "(Matsushima & Shimobaba 2009 eq. 13)", f_need / _band_limit(z_e, n_fft * p.dx, p.wavelength),
+                        1.0),
+            _constraint("angular-spectrum: padding needed for no wrap-around (Schmidt eq. 7.28)",
+                        pad, p.pad_max, f"need N_fft >= {n_need:.0f}" +
+                        (f"; or N >= {math.ceil(n_need / p.pad_max)} at this dx" if pad > p.pad_max else ""),
+                        need_n=_even_ceil(n_need / p.pad_max))]
+    keep = min(n_fft, max(p.n, _even_ceil(win_e / p.dx)))
     mem = p.itemsize * (p.n**2 + 2 * n_fft**2)
-    step = Step("angular-spectrum", p.z, p.n, n_fft, p.dx, abs(m) * p.dx, m, p.n,
+    step = Step("angular-spectrum", p.z, p.n, n_fft, p.dx, abs(m) * p.dx, m, keep,
                 reason="near field: transfer function sampled" + (", grid rescaled by M" if m != 1 else ""))
-    extra = _resample_steps(p, p.n, abs(m) * p.dx)
+    extra = _resample_steps(p, keep, abs(m) * p.dx)
     cost = 2 * _fft_seconds(n_fft) + 4 * n_fft**2 * _PASS_S + _resample_seconds(extra)
     return cons, [step] + extra, cost, mem
+
+
+def _reach_constraint(p: _Problem, z_e: float, win_e: float) -> dict:
+    """Schmidt 2010 §9.1 constraint 1 in the flat-equivalent problem: the grid must carry
+    the angles from the source's rim to the far side of the window, dx <= λ|z_e|/(D1 +
+    D2/|M|) — unless the source is band-limited below the grid's Nyquist frequency (a
+    resolved Gaussian), when the frequencies it carries are all it has."""
+    f_reach = (p.d1 + win_e) / (2 * p.wavelength * abs(z_e))
+    value = 2 * p.dx * (f_reach if _hard_edged(p) else min(p.bandwidth, f_reach))
+    dx_ok = p.wavelength * abs(z_e) / (p.d1 + win_e)
+    return _constraint("angular-spectrum: angles from the source rim to the window edge carried "
+                       "(Schmidt §9.1 constraint 1: dx (D1 + D2/|M|) / (λ|z_e|))", value, 1.0,
+                       f"need dx <= {dx_ok:.4g} m" if value > 1 + 1e-12 else "", need_dx=dx_ok)
+
+
+def _hard_edged(p: _Problem) -> bool:
+    """The source has content beyond the grid's Nyquist frequency (not band-limited on it)."""
+    return p.bandwidth > 0.5 / p.dx * (1 + 1e-12)
+
+
+def _band_limit(z_e: float, width: float, wavelength: float) -> float:
+    """Matsushima–Shimobaba band limit 1/(λ √((2 z/L)² + 1)) [1/m] for a window L."""
+    return 1.0 / (wavelength * math.hypot(2 * z_e / width, 1.0))
+
+
+def _band_limit_width(z_e: float, f_need: float, wavelength: float) -> float:
+    """Smallest padded window L [m] whose band limit keeps ``f_need``."""
+    q = 1.0 / (wavelength * f_need) ** 2 - 1.0 if f_need > 0 else math.inf
+    return 2 * abs(z_e) / math.sqrt(q) * (1 + 1e-9) if q > 0 else math.inf
+
+
+def _periodic_candidate(p: _Problem, m: float):
+    """A periodic field (grating, lattice): one unpadded step, no band limit (the
+    wrap-around is the field's own periodicity; only evanescent orders are removed)."""
+    cons = [_constraint("angular-spectrum (periodic): |curvature| [1/m]", abs(p.curvature), 0.0,
+                        "a periodic field is propagated without a reference sphere")]
+    step = Step("angular-spectrum", p.z, p.n, p.n, p.dx, p.dx, 1.0, p.n, band_limit=False,
+                reason="periodic field: unpadded, no band limit (wrap-around is physical)")
+    extra = _resample_steps(p, p.n, p.dx)
+    return cons, [step] + extra, 2 * _fft_seconds(p.n) + _resample_seconds(extra), p.itemsize * 3 * p.n**2
 
 
 def _resample_seconds(steps) -> float:
@@ -276,7 +371,8 @@ def _resample_steps(p: _Problem, n_grid: int, dx_grid: float) -> list:
 
 def plan_propagation(*, n: int, dx, z, wavelength, source_diameter=None, window=None, window_dx=None,
                      curvature=0.0, screen_z=(), memory_budget="4 GiB", dtype="complex128",
-                     oversample: float = 2.0, pad_max: int = 4, n_min: int = 64) -> Plan:
+                     oversample: float = 2.0, pad_max: int = 4, n_min: int = 64, source_bandwidth=None,
+                     periodic: bool = False) -> Plan:
     """Choose how to propagate a source sampled on an ``n``×``n`` grid of pitch ``dx``.
 
     Parameters
@@ -292,8 +388,12 @@ def plan_propagation(*, n: int, dx, z, wavelength, source_diameter=None, window=
     source_diameter : float, str or Quantity, optional
         Diameter of the source's support [m] (default: the grid width).
     window : float, str or Quantity, optional
-        Side of the square observation window needed at z [m] (default: the
-        source grid width).
+        Side of the square observation window needed at z [m]. Default: the window
+        that holds the propagated beam, |M| D1 + 2λz f_max (the source's footprint,
+        rescaled, plus the reach of its highest frequency f_max); for a source that is
+        not band-limited on the grid (hard edges) f_max is taken as min(1/(2dx),
+        32/D1), the main diffraction lobes, and the light the edges scatter further
+        out is reported as lost by :func:`execute`. Periodic fields: the grid width.
     window_dx : float, str or Quantity, optional
         Output pitch [m] (default: chosen from the constraints).
     curvature : float, str or Quantity
@@ -310,6 +410,15 @@ def plan_propagation(*, n: int, dx, z, wavelength, source_diameter=None, window=
         Largest zero-padding factor accepted for an angular-spectrum step.
     n_min : int
         Fewest samples across the observation window.
+    source_bandwidth : float, optional
+        Highest spatial frequency of the source per axis [1/m] (power beyond it below
+        1e-12 of the total). Default (None): not band-limited (hard edges), so every
+        frequency up to the grid's Nyquist 1/(2dx) — and beyond it, in the true
+        source — may reach the window. :func:`plan_for_field` measures it.
+    periodic : bool
+        The source is one period of a periodic field (a grating, a lattice): one
+        unpadded angular-spectrum step without band limit (its wrap-around is the
+        physics), no far-field methods.
 
     Returns
     -------
@@ -327,7 +436,7 @@ def plan_propagation(*, n: int, dx, z, wavelength, source_diameter=None, window=
     §8.3 and §9.1 (constraints 1–4); Matsushima & Shimobaba, Opt. Express 17 (2009).
     """
     p = _problem(n, dx, z, wavelength, source_diameter, window, window_dx, curvature,
-                 memory_budget, dtype, oversample, pad_max, n_min)
+                 memory_budget, dtype, oversample, pad_max, n_min, source_bandwidth, periodic)
     screen_z = tuple(sorted(to_si(s, u.m, "screen_z") for s in screen_z))
     if any(s <= 0 or s > p.z for s in screen_z):
         raise ParameterError(f"screen_z must lie in (0, z = {p.z:.6g} m], got {screen_z}")
@@ -337,7 +446,8 @@ def plan_propagation(*, n: int, dx, z, wavelength, source_diameter=None, window=
     return _make_plan(p, steps, cons, mem, dtype, ())
 
 
-def _problem(n, dx, z, wavelength, d1, window, window_dx, curvature, budget, dtype, q, pad_max, n_min):
+def _problem(n, dx, z, wavelength, d1, window, window_dx, curvature, budget, dtype, q, pad_max, n_min,
+             bandwidth=None, periodic=False):
     if int(n) != n or n < 2:
         raise ParameterError(f"n must be an integer >= 2, got {n!r}")
     dx = positive(dx, u.m, "dx")
@@ -346,12 +456,24 @@ def _problem(n, dx, z, wavelength, d1, window, window_dx, curvature, budget, dty
     d1 = n * dx if d1 is None else positive(d1, u.m, "source_diameter")
     if d1 > n * dx * math.sqrt(2) * (1 + 1e-9):
         raise ParameterError(f"source_diameter {d1:.6g} m exceeds the grid diagonal {n * dx * math.sqrt(2):.6g} m")
-    window = n * dx if window is None else positive(window, u.m, "window")
+    bandwidth = math.inf if bandwidth is None or bandwidth == math.inf else positive(
+        bandwidth, 1 / u.m, "source_bandwidth")
+    curvature = to_si(curvature, 1 / u.m, "curvature")
+    window = (_default_window(n, dx, d1, z, wavelength, curvature, bandwidth, periodic) if window is None
+              else positive(window, u.m, "window"))
     window_dx = None if window_dx is None else positive(window_dx, u.m, "window_dx")
     if np.dtype(dtype) not in (np.complex64, np.complex128):
         raise ParameterError(f"dtype must be complex64 or complex128, got {dtype!r}")
-    return _Problem(int(n), dx, d1, z, wavelength, to_si(curvature, 1 / u.m, "curvature"), window,
-                    window_dx, float(q), np.dtype(dtype).itemsize, _bytes(budget), int(pad_max), int(n_min))
+    return _Problem(int(n), dx, d1, z, wavelength, curvature, window, window_dx, float(q),
+                    np.dtype(dtype).itemsize, _bytes(budget), int(pad_max), int(n_min), bandwidth, bool(periodic))
+
+
+def _default_window(n, dx, d1, z, wavelength, curvature, bandwidth, periodic) -> float:
+    """The window that holds the propagated beam: |M| D1 + 2λz f (see plan_propagation)."""
+    if periodic:
+        return n * dx
+    f = bandwidth if bandwidth <= 0.5 / dx * (1 + 1e-12) else min(0.5 / dx, 32.0 / d1)
+    return abs(magnification(curvature, z)) * d1 + 2 * wavelength * z * f
 
 
 def _bytes(budget) -> int:
@@ -367,14 +489,20 @@ def _bytes(budget) -> int:
     return value
 
 
-def _best_vacuum(p: _Problem):
-    """Cheapest vacuum candidate that satisfies its constraints and the budget."""
-    all_cons, feasible, needs = [], [], []
+def _candidates(p: _Problem):
+    """(name, constraints incl. memory, steps, cost, memory) of every vacuum method."""
+    out = []
     for name, (cons, steps, cost, mem) in (("angular-spectrum", _near_candidate(p)),
                                            ("zoom-fresnel", _far_candidate(p, "zoom-fresnel")),
                                            ("fresnel-ir", _far_candidate(p, "fresnel-ir"))):
-        mem_c = _constraint(f"{name}: peak memory [bytes]", mem, p.budget)
-        cons = cons + [mem_c]
+        out.append((name, cons + [_constraint(f"{name}: peak memory [bytes]", mem, p.budget)], steps, cost, mem))
+    return out
+
+
+def _best_vacuum(p: _Problem):
+    """Cheapest vacuum candidate that satisfies its constraints and the budget."""
+    all_cons, feasible, needs = [], [], []
+    for name, cons, steps, cost, mem in _candidates(p):
         all_cons += cons
         bad = [c for c in cons if not c["satisfied"]]
         if not bad and steps:
@@ -384,14 +512,45 @@ def _best_vacuum(p: _Problem):
                                                  f"{c['limit']:.4g}" + (f" ({c['note']})" if c["note"] else "")
                                                  for c in bad))
     if not feasible:
-        raise SamplingError("no propagation method fits: " + " | ".join(needs))
+        raise _refusal("no propagation method fits: " + " | ".join(needs), _suggest(p))
     cost, steps, mem = min(feasible, key=lambda t: t[0])
     return steps, all_cons, mem
 
 
+def _refusal(message: str, suggestion) -> SamplingError:
+    """SamplingError whose ``suggestion`` ({"n", "dx", "method"} or None) is a source
+    sampling with the same grid extent that the planner accepts."""
+    if suggestion is not None:
+        message += (f" -- suggestion: N = {suggestion['n']}, dx = {suggestion['dx']:.6g} m (source grid "
+                    f"{suggestion['n'] * suggestion['dx']:.6g} m wide) fits with {suggestion['method']}")
+    err = SamplingError(message)
+    err.suggestion = suggestion
+    return err
+
+
+def _suggest(p: _Problem):
+    """The cheapest finer source sampling (same extent) that some method accepts."""
+    best = None
+    for name in ("angular-spectrum", "zoom-fresnel", "fresnel-ir"):
+        q = p
+        for _ in range(4):
+            _, cons, steps, cost, _ = next(c for c in _candidates(q) if c[0] == name)
+            bad = [c for c in cons if not c["satisfied"]]
+            if not bad and steps:
+                if q is not p and (best is None or cost < best[0]):
+                    best = (cost, {"n": q.n, "dx": q.dx, "method": name})
+                break
+            if any("need_dx" not in c and "need_n" not in c for c in bad):
+                break
+            dx = min([c["need_dx"] for c in bad if "need_dx" in c], default=q.dx) * (1 - 1e-9)
+            n = max([c.get("need_n", 0) for c in bad] + [_even_ceil(q.n * q.dx / dx)])
+            q = replace(q, n=n, dx=dx if any("need_dx" in c for c in bad) else q.dx)
+    return None if best is None else best[1]
+
+
 def _make_plan(p: _Problem, steps, cons, mem, dtype, screen_z) -> Plan:
     return Plan(tuple(steps), p.wavelength, p.z, p.n, p.dx, p.d1, p.curvature, p.window, int(mem), p.budget,
-                tuple(cons), tuple(screen_z), np.dtype(dtype).name)
+                tuple(cons), tuple(screen_z), np.dtype(dtype).name, p.bandwidth, p.periodic)
 
 
 def _split_step_plan(p: _Problem, screen_z, dtype) -> Plan:
@@ -410,8 +569,10 @@ def _split_step_plan(p: _Problem, screen_z, dtype) -> Plan:
         z_prev = zs
     mem = p.itemsize * 3 * p.n**2
     if p.z - z_prev > 0:
+        # the field after a screen is defined on the grid (screens sampled on it): band-limited at
+        # its Nyquist frequency by construction, its support the whole (absorber-limited) grid
         rest = _Problem(p.n, dx, p.n * dx, p.z - z_prev, p.wavelength, c, p.window, p.window_dx, p.oversample,
-                        p.itemsize, p.budget, p.pad_max, p.n_min)
+                        p.itemsize, p.budget, p.pad_max, p.n_min, 0.5 / dx)
         more, cons, mem2 = _best_vacuum(rest)
         steps += more
         mem = max(mem, mem2)
@@ -432,16 +593,44 @@ def _partial_lengths(length: float, dx: float, p: _Problem, c: float) -> list:
     return [length / count] * count
 
 
-def plan_for_field(field: Field, z, *, window=None, **kwargs) -> Plan:
-    """:func:`plan_propagation` for ``field`` (its grid, wavelength, curvature, dtype and
-    measured support: the smallest centred disk holding every sample above 1e-12 of the
-    peak intensity)."""
+def plan_for_field(field: Field, z, *, window=None, source_bandwidth="measure", **kwargs) -> Plan:
+    """:func:`plan_propagation` for ``field`` (its grid, wavelength, curvature, dtype,
+    measured support — the smallest centred disk holding every sample above 1e-12 of
+    the peak intensity — and measured band limit, :func:`source_bandwidth`; pass
+    ``source_bandwidth=None`` to declare the source not band-limited without measuring)."""
     if field.grid.shape[0] != field.grid.shape[1]:
         raise ParameterError(f"the planner needs a square grid, got {field.grid.shape}")
     d1 = min(2 * _support_radius(field), field.grid.n * field.grid.dx * math.sqrt(2))
+    if isinstance(source_bandwidth, str) and source_bandwidth == "measure":
+        source_bandwidth = None if kwargs.get("periodic") else _measured_bandwidth(field)
     kwargs.setdefault("dtype", field.data.dtype.name)
     return plan_propagation(n=field.grid.n, dx=field.grid.dx, z=z, wavelength=field.wavelength,
-                            source_diameter=d1, window=window, curvature=field.curvature, **kwargs)
+                            source_diameter=d1, window=window, curvature=field.curvature,
+                            source_bandwidth=source_bandwidth, **kwargs)
+
+
+def source_bandwidth(field: Field, tolerance: float = 1e-12) -> float:
+    """Highest spatial frequency per axis [1/m] of the sampled ``field`` (its data, the
+    reference sphere excluded): the smallest f with the power at |f_x| > f, and at
+    |f_y| > f, each below ``tolerance`` of the total. ``inf`` when that f lies above
+    3/4 of the Nyquist frequency 1/(2 dx): the samples then do not show the source
+    band-limited (a hard edge, or a beam under ~4 pixels across), and the true source
+    is taken to extend beyond the grid's band."""
+    spec = np.abs(np.fft.fft2(field.data)) ** 2
+    total = spec.sum()
+    if total == 0:
+        return math.inf
+    f_band = 0.0
+    for marginal, n in ((spec.sum(axis=0), spec.shape[1]), (spec.sum(axis=1), spec.shape[0])):
+        order = np.argsort(np.abs(np.fft.fftfreq(n)))
+        tail = total - np.cumsum(marginal[order])  # power beyond each |f|, ascending
+        freqs = np.abs(np.fft.fftfreq(n, field.grid.dx))[order]
+        inside = np.nonzero(tail <= tolerance * total)[0]
+        f_band = max(f_band, freqs[inside[0]] if inside.size else math.inf)
+    return math.inf if f_band > 0.375 / field.grid.dx else float(f_band + 1.0 / (n * field.grid.dx))
+
+
+_measured_bandwidth = source_bandwidth
 
 
 # ---------------------------------------------------------------------------- execute
@@ -492,7 +681,8 @@ def execute(plan: Plan, field: Field, screens=None, *, backend=None, progress=No
 
 def _run_step(step: Step, field: Field, backend) -> Field:
     if step.kind == "angular-spectrum":
-        return angular_spectrum(field, step.z, pad=step.pad, backend=backend)
+        return angular_spectrum(field, step.z, pad=step.pad, band_limit=step.band_limit, n_out=step.n_out,
+                                backend=backend)
     if step.kind == "zoom-fresnel":
         return zoom_fresnel(field, step.z, Grid(step.n_out, step.dx_out))
     if step.kind == "fresnel-ir":

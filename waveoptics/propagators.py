@@ -122,14 +122,17 @@ def _flip_if_inverted(a: np.ndarray, m: float) -> np.ndarray:
     return np.roll(out, (1 - a.shape[0] % 2, 1 - a.shape[1] % 2), axis=(0, 1))
 
 
-def _transfer_step(field: Field, z: float, pad: int, backend, tf_factory) -> Field:
+def _transfer_step(field: Field, z: float, pad: int, backend, tf_factory, n_out=None) -> Field:
     """Shared body of the transfer-function propagators (FFT, multiply, inverse FFT).
 
     ``tf_factory(shape, dx, z_e, scale)`` returns a function that multiplies a
-    spectrum (FFT order) in place by the transfer function times ``scale``.
+    spectrum (FFT order) in place by the transfer function times ``scale``. The
+    output keeps the central ``n_out`` samples of the padded window (default: the
+    input's shape).
     """
     z_e, m, c_out = _rescaled(field, z)
     shape = _pad_shape(field.grid.shape, pad)
+    keep = _keep_shape(field.grid.shape, shape, n_out)
     be = get_backend(backend)
     buf = be.empty(shape, field.data.dtype)
     if pad == 1:
@@ -141,9 +144,18 @@ def _transfer_step(field: Field, z: float, pad: int, backend, tf_factory) -> Fie
     scale = _plane_phase(z - z_e, field.wavelength) / (m * shape[0] * shape[1])
     tf_factory(shape, field.grid.dx, z_e, field.wavelength, scale, field.data.dtype)(buf)
     be.ifft2(buf)
-    out = buf if pad == 1 else buf[_centre_slices(shape, field.grid.shape)].copy()
+    out = buf if keep == shape else buf[_centre_slices(shape, keep)].copy()
     out = _flip_if_inverted(out, m)
-    return Field._trusted(out, field.grid.scaled(m), field.wavelength, c_out)
+    return Field._trusted(out, Grid(keep, abs(m) * field.grid.dx), field.wavelength, c_out)
+
+
+def _keep_shape(shape, padded, n_out) -> tuple:
+    """Output shape: the input's, or ``n_out`` x ``n_out`` inside the padded window."""
+    if n_out is None:
+        return tuple(shape)
+    if int(n_out) != n_out or not 2 <= n_out <= min(padded):
+        raise ParameterError(f"n_out must be an integer in [2, {min(padded)}] (the padded window), got {n_out!r}")
+    return (int(n_out), int(n_out))
 
 
 def _centre_slices(big, small) -> tuple:
@@ -208,13 +220,24 @@ def _fresnel_tf_factory(shape, dx, z, wavelength, scale, dtype):
 
 
 # ----------------------------------------------------------------------- propagators
-def angular_spectrum(field: Field, z, *, pad: int = 1, band_limit: bool = True, backend=None) -> Field:
+def angular_spectrum(field: Field, z, *, pad: int = 1, band_limit: bool = True, n_out=None,
+                     backend=None) -> Field:
     """Angular-spectrum propagation with the exact transfer function.
 
     H(f) = exp(ikz√(1 − λ²|f|²)), evanescent components dropped, band-limited after
     Matsushima & Shimobaba (2009) so the sampled H does not alias. A non-zero
     ``field.curvature`` is propagated by the Fresnel scaling theorem (module notes):
     the output pitch is |1 + cz|·dx.
+
+    The band limit is right for an *isolated* source (zero outside its support, the
+    padded window an approximation of infinite space): it removes the frequencies
+    whose rays would travel more than about half the padded window and wrap around.
+    It is wrong for a *periodic* field (a grating, a lattice): there the wrap-around
+    is the physics, and the band limit deletes true diffraction orders (a 16-period
+    binary grating at its Talbot distance loses 0.22 of its amplitude). Propagate
+    periodic fields with ``band_limit=False`` (the planner does so for
+    ``periodic=True``); the planner chooses it for isolated sources and checks that
+    the limit keeps every frequency that reaches the observation window.
 
     Parameters
     ----------
@@ -226,7 +249,10 @@ def angular_spectrum(field: Field, z, *, pad: int = 1, band_limit: bool = True, 
         Zero-padding factor of the FFT window (2 makes the circular convolution
         linear for fields filling the grid; Schmidt 2010 eq. 7.28).
     band_limit : bool
-        Apply the Matsushima–Shimobaba band limit.
+        Apply the Matsushima–Shimobaba band limit (isolated sources; see above).
+    n_out : int, optional
+        Keep the central ``n_out`` x ``n_out`` samples of the padded window (default:
+        the input's size); a window larger than the source keeps light that spread.
     backend : str or backend, optional
         FFT backend (see :mod:`waveoptics._fft`).
 
@@ -235,7 +261,7 @@ def angular_spectrum(field: Field, z, *, pad: int = 1, band_limit: bool = True, 
     Goodman, *Introduction to Fourier Optics*, eq. 3-74; Matsushima & Shimobaba,
     Opt. Express 17, 19662 (2009).
     """
-    return _transfer_step(field, _check_z(z), pad, backend, _angular_spectrum_tf(band_limit))
+    return _transfer_step(field, _check_z(z), pad, backend, _angular_spectrum_tf(band_limit), n_out)
 
 
 def fresnel_tf(field: Field, z, *, pad: int = 1, backend=None) -> Field:

@@ -23,13 +23,15 @@ def test_launch_geometry_focused_at_sail_uses_the_zoom_transform():
     assert plan.output_grid.n * plan.output_grid.dx >= 2.0
 
 
-def test_collimated_km_beam_in_its_near_field_uses_angular_spectrum_then_resample():
-    """Unfocused 4 km beam at 1.9e8 m has Fresnel number a²/(λz) ≈ 2e4: the chirp
-    1/z aliases on an 8 m grid (phase step ~30π), but the transfer function is
-    sampled (λz/dx² = 3), so the planner must pick the angular spectrum and
-    resample the near field onto the 2 m window."""
-    plan = plan_propagation(n=512, dx=8.0, z=1.9e8, wavelength=1.06e-6, source_diameter=4000.0, window=2.0)
-    assert [s.kind for s in plan.steps] == ["angular-spectrum", "resample"]
+def test_collimated_km_beam_whose_rim_waves_the_grid_cannot_carry_is_refused():
+    """Unfocused 4 km beam at 1.9e8 m, 8 m pitch: the transfer function is sampled, but the
+    waves from the rim that reach the 2 m window travel at (D1 + D2)/(2z) ≈ 1e-5 rad, a
+    spatial frequency 9.9 /m far above the grid's 1/(2dx) = 0.0625 /m (Schmidt 2010 §9.1
+    constraint 1: dx <= λz/(D1 + D2) = 0.0503 m). Dropping them gave an on-axis
+    irradiance of 1.000 I0 instead of |1 − e^{iψ}|² I0 = 3.99 I0; the planner refuses."""
+    with pytest.raises(SamplingError, match=r"Schmidt §9.1 constraint 1") as e:
+        plan_propagation(n=512, dx=8.0, z=1.9e8, wavelength=1.06e-6, source_diameter=4000.0, window=2.0)
+    assert "need dx <= 0.0503" in str(e.value)
 
 
 def test_no_method_fits_raises_sampling_error_naming_constraints():
@@ -58,7 +60,7 @@ def test_bad_planner_input_names_the_parameter(kwargs, name):
 
 
 def test_plan_prints_as_table_and_serialises_to_json():
-    plan = plan_propagation(n=128, dx=1e-3, z=10.0, wavelength=WAVELENGTH, window=0.1)
+    plan = plan_propagation(n=128, dx=1e-3, z=10.0, wavelength=WAVELENGTH, window=0.1, source_bandwidth=60.0)
     text = str(plan)
     assert "method" in text and "constraints:" in text and plan.steps[0].kind in text
     data = json.loads(json.dumps(plan.as_dict()))
@@ -66,7 +68,7 @@ def test_plan_prints_as_table_and_serialises_to_json():
 
 
 def test_execute_refuses_a_field_that_does_not_match_the_plan():
-    plan = plan_propagation(n=64, dx=1e-3, z=1.0, wavelength=WAVELENGTH)
+    plan = plan_propagation(n=64, dx=1e-3, z=1.0, wavelength=WAVELENGTH, source_bandwidth=60.0)
     f = Field(np.ones((64, 64)), Grid(64, 2e-3), WAVELENGTH)
     with pytest.raises(ParameterError, match="does not match the plan"):
         execute(plan, f)

@@ -176,29 +176,31 @@ def test_circular_aperture_on_axis_intensity_matches_fresnel(fresnel_number):
 
 
 @pytest.mark.parametrize("n", [256])
-def test_rectangular_aperture_matches_fresnel_integrals_across_regime_switches(n):
-    """Square aperture vs the Fresnel-integral solution (Goodman §4.5.1) at distances
-    on both sides of each change of method chosen by the planner.
+def test_rectangular_aperture_is_refused_or_matches_fresnel_integrals_at_second_order(n):
+    """Square aperture vs the Fresnel-integral solution (Goodman §4.5.1) from 2 m to 2 km.
 
-    Rates: a hard edge's spectrum falls as 1/f, so the band-limited (angular-spectrum)
-    model misses an energy fraction ∝ dx/W: L2 error ∝ N^-1/2 (measured 5–8 % at
-    W = 64 px). The far-field methods are a midpoint rule over the exact box: error
-    ∝ (phase step per pixel)², i.e. second order in dx (measured 0.1–2 %).
-    We assert these bounds and the convergence rates for N → 2N.
+    A hard edge has content at every frequency; the waves from the far rim reach the
+    window at (D1 + D2)/(2λz), so the grid must carry that frequency (Schmidt 2010 §9.1
+    constraint 1; for the far-field methods the window must fit in the alias-free
+    period λz/dx). Where it does not, the planner refuses, and the sampling it
+    suggests is accepted. Where it plans, the methods are a midpoint rule over the
+    exact box: second order in dx. Measured (N = 128/256/512 at 632 m): 1.43e-2,
+    3.28e-3, 8.0e-4; bound 2.0e-2 (128/N)² at z >= 632 m, 4.5e-2 (128/N)² nearer,
+    where the box's Fresnel number is larger; and err(2N) < err(N)/3.2 (order > 1.68).
     """
-    zs = np.geomspace(2.0, 2000.0, 13)
-    kinds = [square_aperture_error(n, z)[0] for z in zs]
-    switches = [i for i in range(1, len(zs)) if kinds[i] != kinds[i - 1]]
-    assert switches, "expected at least one regime switch over 2 m – 2 km"
-    for i in switches:
-        for z in (zs[i - 1], zs[i]):
+    from validation.analytic import square_aperture_error
+
+    for z in np.geomspace(2.0, 2000.0, 13):
+        try:
             kind, err = square_aperture_error(n, z)
-            _, err2 = square_aperture_error(2 * n, z)
-            kind2, _ = square_aperture_error(2 * n, z)
-            if kind == "angular-spectrum":
-                assert err < 0.12 and err2 < err * 0.9, (z, kind, err, err2)
-            else:
-                assert err < 0.1 and err2 < err * (0.5 if kind2 != "angular-spectrum" else 0.9), (z, kind, err, err2)
+        except SamplingError as e:
+            assert "constraint 1" in str(e) or "alias-free period" in str(e)
+            if e.suggestion is not None:
+                assert e.suggestion["n"] > n and e.suggestion["dx"] < 1e-3 * 256 / n
+            continue
+        assert kind in ("zoom-fresnel", "fresnel-ir", "angular-spectrum")
+        assert err < (2.0e-2 if z >= 600 else 4.5e-2) * (128 / n) ** 2, (z, kind, err)
+        assert square_aperture_error(2 * n, z)[1] < err / 3.2, (z, kind)
 
 
 @pytest.mark.parametrize("curvature", [0.0, -1 / 30.0])
