@@ -11,6 +11,20 @@ converges smoothly, at second order in dx (the box filter multiplies it by
 * Hexagons: a pixel crossed by one edge takes the exact half-plane ∩ square area; one
   crossed by several (near a vertex) is clipped (Sutherland–Hodgman) by the six edge
   half-planes and its area taken with the shoelace formula: exact, vertices included.
+
+Resolution. The coverage maps are exact at any size (an integration mask may be
+sub-pixel), but a *source* aperture is refused (:func:`require_resolved`, called by
+:mod:`waveoptics.sources`) when its smallest hard-edged feature spans fewer than
+``MIN_FEATURE_PIXELS = 4`` pixels. Measured: the power in the central lobe of the sampled
+map's Fourier transform (what reaches a distant sail) errs by ≈ 1.1 (dx/D)² for a disk of
+diameter D (worst over sub-pixel centres: 0.26 at D = 2 dx, 0.13 at 3 dx, 0.07 at 4 dx,
+0.017 at 8 dx, 0.004 at 16 dx vs the Airy pattern, Goodman §4.4.2) and likewise for a
+hexagon of flat-to-flat width f (0.28, 0.12, 0.066, 0.017, 0.004 vs its analytic transform);
+below D = 2.44 dx the first Airy zero lies beyond the grid's Nyquist frequency 1/(2dx),
+so the central lobe itself is not held. At 4 pixels the lobe and first dark ring are
+inside the band and the error is ≈ 7 % (< 8 %), falling as (dx/D)². Features that only remove
+area -- gaps between segments, an annulus's central stop -- are not refused: their area
+is exact and their light leaves the band (see :func:`hexagonal_segmented`, :func:`annular`).
 """
 
 from dataclasses import dataclass
@@ -19,17 +33,18 @@ import astropy.units as u
 import numpy as np
 
 from ._units import positive, to_si
-from .errors import ParameterError
+from .errors import ParameterError, SamplingError
 from .grid import Grid
 
 __all__ = ["circular", "annular", "hexagonal_segmented", "SegmentedAperture",
-           "hexagon_area"]
+           "hexagon_area", "require_resolved", "MIN_FEATURE_PIXELS"]
 
 _SQRT3 = np.sqrt(3.0)
 # Edge normals of a segment: flats perpendicular to 0°, 60°, ..., 300° (flats parallel
 # to y, vertices on ±y), so nearest neighbours sit along ±x and at ±60°.
 _NORMALS = np.stack([np.cos(np.arange(6) * np.pi / 3), np.sin(np.arange(6) * np.pi / 3)], 1)
 _CHUNK_PIXELS = 2_000_000  # bounding-box samples processed per vectorised batch
+MIN_FEATURE_PIXELS = 4.0  # smallest source disk diameter / segment width [pixels] (module notes)
 
 
 # --- grid checks ----------------------------------------------------------------------
@@ -50,6 +65,47 @@ def _check_fits(grid: Grid, half_x: float, half_y: float, what: str) -> None:
         f"{what} needs a window of ±{need:.6g} m but the grid {grid} covers only "
         f"±{_half_width(min(ny, nx), grid.dx):.6g} m: use N >= {n_fit} at this dx, "
         f"or dx >= {dx_fit:.6g} m at this N")
+
+
+def _floor_sig(x: float, digits: int = 4) -> float:
+    """``x`` > 0 rounded down to ``digits`` significant figures (a pitch that, applied, passes)."""
+    s = float(f"{x:.{digits}g}")
+    return s if s <= x else float(f"{x * (1 - 10.0 ** -(digits - 1)):.{digits}g}")
+
+
+def require_resolved(grid: Grid, size: float, name: str, feature: str,
+                     min_pixels: float = MIN_FEATURE_PIXELS, symbol: str | None = None) -> None:
+    """Raise :class:`SamplingError` unless ``size`` [m] spans >= ``min_pixels`` pixels.
+
+    Parameters
+    ----------
+    grid : Grid
+        Sampling of the source.
+    size : float
+        Length [m] of the feature (disk diameter, segment flat-to-flat width, beam w0).
+    name : str
+        Parameter named in the message.
+    feature : str
+        What the grid must resolve ("circular aperture", "hexagonal segment", ...).
+    min_pixels : float
+        Required ``size / dx``; the default ``MIN_FEATURE_PIXELS`` is justified in the
+        module notes.
+    symbol : str, optional
+        Short name for the constraint (default ``name``).
+
+    Raises
+    ------
+    SamplingError
+        One line: ``"<name> = <size> m spans <s> pixels (dx = <dx> m): the grid does not
+        resolve the <feature> (<symbol> >= <min> dx needed); use dx <= <fit> m"``, ``<fit>``
+        rounded down so that applying it passes.
+    """
+    if size >= min_pixels * grid.dx * (1 - 1e-12):
+        return
+    raise SamplingError(
+        f"{name} = {size:.6g} m spans {size / grid.dx:.3g} pixels (dx = {grid.dx:.6g} m): the grid "
+        f"does not resolve the {feature} ({symbol or name} >= {min_pixels:g} dx needed); "
+        f"use dx <= {_floor_sig(size / min_pixels):.4g} m")
 
 
 # --- disks ----------------------------------------------------------------------------
@@ -109,6 +165,12 @@ def circular(grid: Grid, diameter, *, center=(0.0, 0.0)) -> np.ndarray:
         equals πD²/4 to round-off (edge pixels carry ~4e-16 (D/2dx)² absolute error
         from cancellation between the quadrant integrals: 4e-10 at D/2dx = 1000).
 
+    Notes
+    -----
+    Any diameter is accepted: as an integration mask (encircled energy, a sail) the
+    coverage is exact at every size. A *source* disk must span ``MIN_FEATURE_PIXELS``
+    (module notes); :func:`waveoptics.sources.flat_top` and ``from_aperture`` check it.
+
     References
     ----------
     Pixel ∩ disk area from the disk's quadrant integral ∫ √(R² − X²) dX = ½(X√(R² − X²)
@@ -139,6 +201,16 @@ def annular(grid: Grid, outer_diameter, inner_diameter, *, center=(0.0, 0.0)) ->
     -------
     numpy.ndarray of float
         Coverage in [0, 1]; sum × dx² = π(D_out² − D_in²)/4 to round-off.
+
+    Notes
+    -----
+    As a source the outer diameter must span ``MIN_FEATURE_PIXELS`` (module notes); the
+    central stop need not: its area is exact and a sub-pixel stop adds no measurable
+    far-field error (D_out = 40 dx, worst over sub-pixel centres, central-lobe power vs
+    the difference of two Airy patterns: 6.4e-4 with no stop, 6.1e-4 to 6.5e-4 for
+    D_in = 0.5 to 4 dx). A ring thinner than ~2 pixels is accurate in the central lobe
+    (<= 1.1e-3 at widths 0.25 to 2 dx) but not across the whole band |f| < 1/(2dx): there
+    its power errs by 8 % at width 2 dx and 15-18 % at 0.25 to 1 dx.
 
     References
     ----------
@@ -446,6 +518,28 @@ def hexagonal_segmented(grid: Grid, *, diameter, segment_size, gap=0.0, obscurat
     may reach up to one vertex radius f/√3 beyond it) and outside the central
     obscuration circle ``obscuration * diameter / 2``. Gaps narrower than a pixel are
     kept as the reduced coverage of the pixels they cross, so the glass area stays exact.
+
+    Sub-pixel gaps are accepted, and this is what the coverage representation costs
+    (measured on 7 segments of f = 25 dx and f = 8 dx, g = 0.0125 dx to 1 dx, worst over
+    sub-pixel lattice offsets, against the analytic transform of the ideal segments):
+
+    * the central far-field lobe: power error 2.1e-4 (f = 25 dx) and 2.5e-3 (f = 8 dx), the
+      same with and without gaps -- the segments' own O((dx/D)²) edge error; the
+      zeroth order is the glass area, exact;
+    * the first lattice diffraction order (|f| = 2/(√3 p), p = f + g), which carries the
+      gaps' low-angle light, (g/p)²-small (1.7e-7 of the zeroth order at the launch's
+      g/p = 5 cm/100 m): its power errs by 0.76-0.86 % (f = 25 dx) and 5.7-7.8 % (f = 8 dx)
+      independent of g/dx, i.e. by the pixel transfer factor 1 − sinc²(|f| dx) ≈
+      4.4 (dx/p)²;
+    * the rest of the gaps' light goes to angles ~λ/g, beyond the grid's λ/(2dx); the
+      sampled field does not hold it (``Field.power`` falls short of the glass power by
+      it and by the segment edges' own scatter; see :mod:`waveoptics.sources`).
+
+    So the representation holds wherever the receiver (the sail window the planner
+    accepts) lies inside the band λ/(2dx) and segments satisfy the source rule,
+    f >= ``MIN_FEATURE_PIXELS`` dx, which :func:`waveoptics.sources.from_aperture` checks
+    when given this object; building one on a coarser grid (e.g. to count segments) is
+    allowed.
 
     Parameters
     ----------

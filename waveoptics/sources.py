@@ -9,6 +9,12 @@ hard edge's scattering beyond the grid's Nyquist angle λ/(2dx), which no sample
 can hold; the band the grid does hold (the diffraction pattern, the power on a distant
 sail) then converges at O(dx²). Compare propagated powers against the nominal power,
 not ``Field.power``; ``normalize="samples"`` instead makes ``Field.power`` exact.
+
+Resolution: a source the grid does not resolve raises :class:`SamplingError` naming the
+parameter and the pitch that would resolve it (before, a w0 = 1 mm beam on a 1 m grid
+carried 6.4e5 W of a requested 1 W). Gaussians need w0 >= ``MIN_WAIST_PIXELS = 2`` pixels
+(:func:`gaussian`), hard-edged apertures a diameter or segment width >=
+``apertures.MIN_FEATURE_PIXELS = 4`` pixels (:mod:`waveoptics.apertures` notes).
 """
 
 import warnings
@@ -17,13 +23,15 @@ import astropy.units as u
 import numpy as np
 
 from ._units import positive, to_si
-from .apertures import _check_fits, _half_width, circular
+from .apertures import _check_fits, _half_width, circular, require_resolved
 from .errors import ParameterError
 from .field import Field
 from .grid import Grid
 
 __all__ = ["gaussian", "flat_top", "from_aperture", "focus_curvature", "defocus_curvature",
-           "gaussian_aperture_transmission"]
+           "gaussian_aperture_transmission", "MIN_WAIST_PIXELS"]
+
+MIN_WAIST_PIXELS = 2.0  # smallest Gaussian w0 the grid resolves [pixels] (see gaussian)
 
 
 def focus_curvature(focus) -> float:
@@ -114,17 +122,14 @@ def gaussian_aperture_transmission(w0, diameter) -> float:
     return float(-np.expm1(-2.0 * a**2 / w**2))
 
 
-def _warn_gaussian_grid(grid: Grid, w: float) -> None:
-    """Warn (to the caller of :func:`gaussian`) if the grid clips or undersamples the beam."""
+def _warn_gaussian_clip(grid: Grid, w: float) -> None:
+    """Warn (to the caller of :func:`gaussian`) if the window clips > 1e-6 of the beam's power."""
     half = _half_width(min(grid.shape), grid.dx)
     clipped = np.exp(-2.0 * half**2 / w**2)  # power outside the inscribed circle (upper bound)
     if clipped > 1e-6:
         n_fit = int(np.ceil(2 * w * np.sqrt(0.5 * np.log(1e6)) / grid.dx)) + 1
         warnings.warn(f"the grid clips up to {clipped:.2g} of the Gaussian's power (w0 = {w:.6g} m, "
                       f"window ±{half:.6g} m): use N >= {n_fit} or an aperture_diameter", stacklevel=3)
-    if w < 2 * grid.dx:
-        warnings.warn(f"w0 = {w:.6g} m spans under 2 pixels (dx = {grid.dx:.6g} m): the beam is undersampled",
-                      stacklevel=3)
 
 
 def gaussian(grid: Grid, wavelength, *, w0, power=1.0, aperture_diameter=None, focus=None,
@@ -135,6 +140,29 @@ def gaussian(grid: Grid, wavelength, *, w0, power=1.0, aperture_diameter=None, f
     of the aperture (1 without one), so the beam carries power P before the aperture and
     P (1 − exp(−2a²/w0²)) after it (:func:`gaussian_aperture_transmission`; see the module
     notes on edge pixels).
+
+    The grid must resolve the beam, w0 >= ``MIN_WAIST_PIXELS`` dx = 2 dx, else
+    :class:`SamplingError`. By Poisson summation the sampled power of a centred beam is
+    P (1 + 2 Σ_m exp(−π² m² w0²/(2dx²)))², relative error ~4 exp(−π² w0²/(2dx²)), and the
+    spectrum at the Nyquist frequency is exp(−π² w0²/(4dx²)) of its peak. Measured
+    (sub-pixel offsets included) and, for the field, relative L2 error after Fresnel
+    transfer-function propagation to 0.3, 1 and 3 z_R vs the analytic beam (Siegman
+    eq. 17.5 with q(z)):
+
+    ======  ============  ====================
+    w0/dx   power error   field error (≤ 3 z_R)
+    ======  ============  ====================
+    1.0     2.9e-2        7.8e-2
+    1.5     6.0e-5        3.0e-3
+    2.0     1.1e-8        3.4e-5
+    2.5     1.6e-13       1.2e-7
+    ======  ============  ====================
+
+    So at the threshold the power is exact to 1.1e-8 and the propagated field to < 5e-5,
+    30× inside the 1e-3 the propagator tests ask; at 1.5 dx the field error (3e-3) already
+    exceeds it. A window clipping > 1e-6 of the power only warns (the planner reports the
+    energy). With ``aperture_diameter`` the aperture must also span
+    ``apertures.MIN_FEATURE_PIXELS`` = 4 pixels.
 
     Parameters
     ----------
@@ -165,13 +193,15 @@ def gaussian(grid: Grid, wavelength, *, w0, power=1.0, aperture_diameter=None, f
     lam = positive(wavelength, u.m, "wavelength")
     w = positive(w0, u.m, "w0")
     p = positive(power, u.W, "power")
+    require_resolved(grid, w, "w0", "Gaussian beam", MIN_WAIST_PIXELS)
     amp = np.sqrt(2.0 * p / (np.pi * w**2)) * np.exp(-grid.r2() / w**2)
     if aperture_diameter is None:
-        _warn_gaussian_grid(grid, w)
+        _warn_gaussian_clip(grid, w)
         radius = w
     else:
         radius = 0.5 * positive(aperture_diameter, u.m, "aperture_diameter")
         _check_fits(grid, radius, radius, f"aperture_diameter = {2 * radius:.6g} m")
+        require_resolved(grid, 2 * radius, "aperture_diameter", "circular aperture")
         amp = amp * circular(grid, 2 * radius)
     return Field(amp.astype(complex), grid, lam, _curvature(focus, defocus_waves, radius, lam))
 
@@ -187,7 +217,9 @@ def flat_top(grid: Grid, wavelength, *, diameter, power=1.0, focus=None, defocus
     wavelength : float, str or Quantity
         Wavelength [m], > 0.
     diameter : float, str or Quantity
-        Aperture diameter D [m], > 0.
+        Aperture diameter D [m], >= ``apertures.MIN_FEATURE_PIXELS`` dx = 4 dx (else
+        :class:`SamplingError`; central-lobe power then errs by ≈ 1.1 (dx/D)², < 8 %,
+        and ``Field.power`` falls short of P by < 2 dx/D; :mod:`waveoptics.apertures`).
     power : float, str or Quantity, optional
         Power after the aperture [W], > 0.
     focus, defocus_waves : optional
@@ -206,6 +238,7 @@ def flat_top(grid: Grid, wavelength, *, diameter, power=1.0, focus=None, defocus
     aperture, the Airy-pattern source).
     """
     d = positive(diameter, u.m, "diameter")
+    require_resolved(grid, d, "diameter", "circular aperture")
     return from_aperture(grid, wavelength, circular(grid, d), power=power, focus=focus,
                          defocus_waves=defocus_waves, aperture_radius=0.5 * d, normalize=normalize)
 
@@ -220,6 +253,16 @@ def _check_map(grid: Grid, values, name: str) -> np.ndarray:
     return arr.astype(float)
 
 
+def _require_resolved_map(grid: Grid, transmission, t: np.ndarray) -> None:
+    """SamplingError if the map (or a SegmentedAperture's segments) is below resolution."""
+    size = getattr(transmission, "segment_size", None)
+    if size is not None:
+        require_resolved(grid, size, "segment_size", "hexagonal segment")
+    d_eq = np.sqrt(4 * float(np.sum(t)) * grid.dx**2 / np.pi)
+    require_resolved(grid, d_eq, "transmission's area-equivalent diameter D_eq = √(4 Σ T dx²/π)",
+                     "aperture", symbol="D_eq")
+
+
 def from_aperture(grid: Grid, wavelength, transmission, *, power=1.0, phase=None, focus=None,
                   defocus_waves=None, aperture_radius=None, normalize="aperture") -> Field:
     """Uniform illumination of any amplitude-transmission map, scaled to power P.
@@ -230,6 +273,14 @@ def from_aperture(grid: Grid, wavelength, transmission, *, power=1.0, phase=None
       (exact for the area-weighted maps of :mod:`waveoptics.apertures`); ``Field.power``
       is then P Σ T² / Σ T, lower by the unresolvable edge scatter (module notes);
     * ``"samples"``: c² Σ T² dx² = P, so ``Field.power == P`` exactly.
+
+    Resolution (:class:`SamplingError` otherwise): the map's area-equivalent diameter
+    √(4 Σ T dx² / π) must span ``apertures.MIN_FEATURE_PIXELS`` = 4 pixels -- the disk
+    rule of :mod:`waveoptics.apertures`, and for a Gaussian amplitude map exp(−r²/w²)
+    exactly the w >= 2 dx of :func:`gaussian`. This catches a source smaller than the grid
+    resolves, not fine structure inside a large map; a SegmentedAperture (passed as the
+    object, not its ``transmission`` array) is also checked segment by segment,
+    ``segment_size >= 4 dx``.
 
     Parameters
     ----------
@@ -272,6 +323,7 @@ def from_aperture(grid: Grid, wavelength, transmission, *, power=1.0, phase=None
     weight = float(np.sum(t if normalize == "aperture" else t * t)) * grid.dx**2
     if weight == 0:
         raise ParameterError("transmission is zero everywhere: the aperture passes no light")
+    _require_resolved_map(grid, transmission, t)
     data = np.sqrt(p / weight) * t.astype(complex)
     if phase is not None:
         data *= np.exp(1j * _check_map(grid, phase, "phase"))

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy.special import j1
 
-from waveoptics import Grid, ParameterError
-from waveoptics.apertures import (_NORMALS, annular, circular, hexagon_area,
-                                  hexagonal_segmented)
+from waveoptics import Grid, ParameterError, SamplingError
+from waveoptics.apertures import (_NORMALS, MIN_FEATURE_PIXELS, _lattice, _segment_coverage, annular,
+                                  circular, hexagon_area, hexagonal_segmented, require_resolved)
 
 SQRT3 = np.sqrt(3.0)
 
@@ -55,6 +55,31 @@ def _hexagon_ft(fx, fy, size):
         edge, mid = b - a, 0.5 * (a + b)
         total += (q @ n) * np.linalg.norm(edge) * np.exp(-1j * q @ mid) * np.sinc(q @ edge / (2 * np.pi))
     return 1j * total / (q @ q)
+
+
+def _ft_many(grid, t, fx, fy):
+    """Σ T exp(-2πi f·x) dx² at each of the points (fx[i], fy[i]) [m²]."""
+    ey, ex = np.exp(-2j * np.pi * np.outer(fy, grid.y)), np.exp(-2j * np.pi * np.outer(fx, grid.x))
+    return np.einsum("iy,yx,ix->i", ey, t, ex) * grid.dx**2
+
+
+def _polar(fmax, n_r=15, n_t=24):
+    """Midpoint polar nodes (fx, fy) and area weights of the disk |f| < fmax."""
+    r = (np.arange(n_r) + 0.5) * fmax / n_r
+    rr, tt = np.meshgrid(r, np.linspace(0, 2 * np.pi, n_t, endpoint=False))
+    return (rr * np.cos(tt)).ravel(), (rr * np.sin(tt)).ravel(), rr.ravel()
+
+
+def _airy(fx, fy, diameter):
+    """FT of a centred clear disk, πD²/4 · 2J1(v)/v, v = πDρ (Goodman eq. 4-31) [m²]."""
+    v = np.pi * diameter * np.hypot(fx, fy)
+    return 0.25 * np.pi * diameter**2 * 2 * j1(v) / v
+
+
+def _lobe_power_error(grid, t, exact, fx, fy, w, shift):
+    """Relative error of Σ w |FT|² of ``t`` (centre ``shift``) against ``exact``."""
+    s = _ft_many(grid, t, fx, fy) * np.exp(2j * np.pi * (fx * shift[0] + fy * shift[1]))
+    return np.sum(w * np.abs(s) ** 2) / np.sum(w * np.abs(exact) ** 2) - 1
 
 
 def _order(dxs, errors):
@@ -121,6 +146,64 @@ def test_annular_area_matches_difference_of_disks():
     assert t.sum() * grid.dx**2 == pytest.approx(np.pi * (0.8**2 - 0.25**2), rel=1e-13)
     assert 0 <= t.min() and t.max() <= 1
     assert t[100, 105] == 0.0  # the obscured centre
+
+
+def test_disk_central_lobe_error_justifies_four_pixel_source_threshold():
+    """Power in the Airy central lobe (Goodman §4.4.2) of the sampled disk vs analytic, worst
+    over sub-pixel centres: ≈ 1.1 (dx/D)² -- over 0.1 at D = 2 dx (the first zero 1.22/D
+    nears Nyquist 1/(2dx)), ≈ 7 % (< 8 %) at the threshold D = 4 dx, < 2 % at 8 dx."""
+    rng = np.random.default_rng(11)
+    worst = {}
+    for d_px in (2.0, 4.0, 8.0):
+        grid = Grid(int(d_px) + 8, 1.0)
+        fx, fy, w = _polar(1.22 / d_px)
+        worst[d_px] = max(abs(_lobe_power_error(grid, circular(grid, d_px, center=tuple(c)),
+                                                _airy(fx, fy, d_px), fx, fy, w, c))
+                          for c in rng.uniform(-0.5, 0.5, (6, 2)))
+    assert worst[2.0] > 0.1 and worst[4.0] < 0.08 and worst[8.0] < 0.02
+    assert worst[8.0] < 1.2 / 8**2 and MIN_FEATURE_PIXELS == 4
+
+
+def test_hexagon_central_lobe_error_matches_the_disk_rule():
+    """The same for one hexagon of flat-to-flat f vs its analytic transform (Lee & Mittra
+    1983), lobe |f| < 1/f: over 0.1 at f = 2 dx, ≈ 7 % (< 8 %) at 4 dx, < 2 % at 8 dx."""
+    rng = np.random.default_rng(12)
+    worst = {}
+    for f_px in (2.0, 4.0, 8.0):
+        grid = Grid(int(f_px) + 8, 1.0)
+        fx, fy, w = _polar(1.0 / f_px, 10, 18)
+        exact = np.array([_hexagon_ft(a, b, f_px) for a, b in zip(fx, fy)])
+        errs = []
+        for c in rng.uniform(-0.5, 0.5, (4, 2)):
+            t, _ = _segment_coverage(grid, c[None, :], f_px)
+            errs.append(abs(_lobe_power_error(grid, t, exact, fx, fy, w, c)))
+        worst[f_px] = max(errs)
+    assert worst[2.0] > 0.1 and worst[4.0] < 0.08 and worst[8.0] < 0.02
+
+
+def test_subpixel_central_stop_adds_no_far_field_error():
+    """An annulus whose stop is 1 pixel wide: central-lobe power vs Airy(D_out) − Airy(D_in)
+    (Goodman §4.4.2, linearity) errs as little as the clear disk (< 1e-3 at D_out = 40 dx),
+    so the stop is not refused."""
+    grid = Grid(48, 1.0)
+    fx, fy, w = _polar(1.22 / 40.0)
+    c = (0.21, -0.33)
+    clear = _lobe_power_error(grid, annular(grid, 40.0, 0.0, center=c), _airy(fx, fy, 40.0), fx, fy, w, c)
+    stop = _lobe_power_error(grid, annular(grid, 40.0, 1.0, center=c),
+                             _airy(fx, fy, 40.0) - _airy(fx, fy, 1.0), fx, fy, w, c)
+    assert abs(clear) < 1e-3 and abs(stop) < 1e-3 and abs(stop - clear) < 2e-4
+
+
+def test_require_resolved_message_gives_a_pitch_that_passes():
+    """One line naming the parameter, the constraint and dx rounded down to 4 figures;
+    applying that dx passes."""
+    grid = Grid(16, 1.0)
+    with pytest.raises(SamplingError) as e:
+        require_resolved(grid, 1.23456789, "diameter", "circular aperture")
+    assert str(e.value) == ("diameter = 1.23457 m spans 1.23 pixels (dx = 1 m): the grid does not "
+                            "resolve the circular aperture (diameter >= 4 dx needed); use dx <= 0.3086 m")
+    require_resolved(Grid(16, 0.3086), 1.23456789, "diameter", "circular aperture")
+    require_resolved(Grid(16, 1 / 3), 4 / 3, "diameter", "circular aperture")  # exactly 4 pixels
 
 
 # --- segmented ------------------------------------------------------------------------
@@ -196,6 +279,31 @@ def test_segmented_fourier_transform_converges_at_second_order():
         dxs.append(grid.dx)
         errors.append(err)
     assert _order(dxs, errors) == pytest.approx(2.0, abs=0.3)
+
+
+@pytest.mark.parametrize("gap_px", [0.0125, 0.2])
+def test_subpixel_gap_coverage_keeps_lobe_and_first_lattice_order(gap_px):
+    """7 segments of f = 25 dx, sub-pixel gaps (0.0125 dx is the launch's 5 cm at dx = 4 m):
+    against the analytic transform Σ_j exp(−2πi f·c_j) H(f) (Lee & Mittra 1983), the
+    central-lobe power errs as without gaps (~2e-4, the segment edges' O(dx²)), and the
+    first lattice order |f| = 2/(√3 p), the gaps' low-angle light, errs by the pixel
+    transfer factor 1 − sinc²(|f| dx) ≈ 7e-3 whatever the gap (±25 %)."""
+    f, pitch = 25.0, 25.0 + gap_px
+    grid = Grid(int(3.4 * pitch) + 4, 1.0)
+    centers = _lattice(2.2 * pitch, pitch, 0.0, 1) + np.array([0.17, -0.29])
+
+    def exact(fx, fy):
+        h = np.array([_hexagon_ft(a, b, f) for a, b in zip(fx, fy)])
+        return h * np.exp(-2j * np.pi * (np.outer(fx, centers[:, 0]) + np.outer(fy, centers[:, 1]))).sum(1)
+
+    t, _ = _segment_coverage(grid, centers, f)
+    fx, fy, w = _polar(1.22 / (3 * pitch), 8, 12)
+    assert abs(_lobe_power_error(grid, t, exact(fx, fy), fx, fy, w, (0.0, 0.0))) < 3e-4
+    g1 = 2 / (SQRT3 * pitch)
+    ang = np.pi / 6 + np.arange(6) * np.pi / 3
+    ox, oy = g1 * np.cos(ang), g1 * np.sin(ang)
+    err = _lobe_power_error(grid, t, exact(ox, oy), ox, oy, np.ones(6), (0.0, 0.0))
+    assert -err == pytest.approx(1 - np.sinc(g1 * grid.dx) ** 2, rel=0.25)
 
 
 def test_obscuration_removes_segments_with_centres_inside_it():

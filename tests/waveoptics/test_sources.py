@@ -1,13 +1,18 @@
 """Tests of waveoptics.sources: amplitudes and power normalisation, truncated-Gaussian
-power vs Siegman, focus/defocus curvature, bad input."""
+power vs Siegman, focus/defocus curvature, refusal of unresolved sources, bad input."""
 
+import re
 import warnings
 
 import astropy.units as u
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from waveoptics import Grid, ParameterError
+from validation.analytic import gaussian_beam, relative_l2
+from waveoptics import Grid, ParameterError, SamplingError
+from waveoptics.propagators import fresnel_tf
 from waveoptics.apertures import circular, hexagonal_segmented
 from waveoptics.sources import (defocus_curvature, flat_top, focus_curvature, from_aperture,
                                 gaussian, gaussian_aperture_transmission)
@@ -129,16 +134,108 @@ def test_defocus_waves_gives_w_waves_at_the_edge_and_adds_to_focus():
     assert bare.curvature == pytest.approx(2 * WAVELENGTH / 0.3**2, rel=1e-14)
 
 
-def test_clipped_or_undersampled_gaussian_warns():
-    """A window clipping > 1e-6 of the power, or w0 < 2 dx, warns (never prints)."""
+def test_clipped_gaussian_warns_and_resolved_one_does_not():
+    """A window clipping > 1e-6 of the power warns (never prints); a resolved beam that
+    fits is silent."""
     grid = Grid(64, 0.01)
     with pytest.warns(UserWarning, match="clips"):
         gaussian(grid, WAVELENGTH, w0=0.3)
-    with pytest.warns(UserWarning, match="undersampled"):
-        gaussian(grid, WAVELENGTH, w0=0.015)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         gaussian(grid, WAVELENGTH, w0=0.05)
+
+
+def _suggested_dx(message):
+    """The pitch a SamplingError message suggests ("use dx <= X m")."""
+    return float(re.search(r"use dx <= ([0-9.eE+-]+) m", message).group(1))
+
+
+def test_unresolved_gaussian_of_issue_10_is_refused_with_the_pitch_that_resolves_it():
+    """w0 = 1 mm on a 1 m grid (issue 10: the field carried 636,620 W of 1 W) is refused,
+    naming w0, the constraint w0 >= 2 dx and dx <= 0.5 mm; that dx is accepted and then
+    carries the power (Siegman eq. 17.5 normalisation) to 1.1e-8."""
+    with pytest.raises(SamplingError, match=r"^w0 = 0.001 m .*w0 >= 2 dx needed.*use dx <= 0.0005 m$") as e:
+        gaussian(Grid(64, 1.0), "1064 nm", w0="1 mm", power=1.0)
+    field = gaussian(Grid(16, _suggested_dx(str(e.value))), "1064 nm", w0="1 mm", power=1.0)
+    assert field.power == pytest.approx(1.0, rel=1.2e-8)
+
+
+@pytest.mark.parametrize("ratio", [2.0, 2.05])
+def test_gaussian_just_above_threshold_propagates_as_siegman_beam(ratio):
+    """At w0 = 2 dx (and just above) the sampled power errs by 4 exp(−π² w0²/(2dx²)) <=
+    1.1e-8 (Poisson summation) and, after Fresnel transfer-function propagation to 0.3, 1
+    and 3 z_R, the field matches the analytic beam (Siegman eq. 17.5, q-parameter) to
+    < 5e-5 (measured 3.4e-5 at 3 z_R: the spectrum beyond Nyquist, exp(−π²) of its peak)."""
+    dx = 1e-3
+    w0 = ratio * dx
+    src = gaussian(Grid(128, dx), WAVELENGTH, w0=w0)
+    bound = 4 * np.exp(-np.pi**2 * ratio**2 / 2)
+    assert abs(src.power - 1.0) <= 1.01 * bound and bound < 1.1e-8
+    z_r = np.pi * w0**2 / WAVELENGTH
+    for z in (0.3 * z_r, z_r, 3 * z_r):
+        out = fresnel_tf(src, z)
+        ref = np.sqrt(2 / (np.pi * w0**2)) * gaussian_beam(out.grid, z, WAVELENGTH, w0)
+        assert relative_l2(out.data, ref) < 5e-5
+
+
+def test_gaussian_just_below_threshold_is_refused():
+    """w0 = 1.99 dx (field error there would be ~4e-5 rising to 3e-3 at 1.5 dx) is refused;
+    so is a truncating aperture under 4 pixels (apertures.MIN_FEATURE_PIXELS)."""
+    grid = Grid(64, 1e-3)
+    with pytest.raises(SamplingError, match="w0 >= 2 dx"):
+        gaussian(grid, WAVELENGTH, w0=1.99e-3)
+    with pytest.raises(SamplingError, match=r"aperture_diameter >= 4 dx.*use dx <= 0.00095 m"):
+        gaussian(grid, WAVELENGTH, w0=0.01, aperture_diameter=3.8e-3)
+
+
+def test_unresolved_flat_top_and_aperture_map_are_refused():
+    """A disk under 4 pixels is refused by flat_top (naming diameter) and, passed as a map,
+    by from_aperture (naming its area-equivalent diameter); just above, it is accepted and
+    Field.power = P ΣT²/ΣT lies within the edge-scatter bound (0, 2 dx/D)."""
+    grid = Grid(32, 1.0)
+    with pytest.raises(SamplingError, match=r"^diameter = 3.9 m .*diameter >= 4 dx.*use dx <= 0.975 m$"):
+        flat_top(grid, WAVELENGTH, diameter=3.9)
+    with pytest.raises(SamplingError, match=r"^transmission's area-equivalent diameter .*D_eq >= 4 dx"):
+        from_aperture(grid, WAVELENGTH, circular(grid, 1e-3))
+    field = flat_top(grid, WAVELENGTH, diameter=4.0)
+    assert 0 < 1 - field.power < 2 * 1.0 / 4.0
+
+
+def test_segmented_aperture_with_unresolved_segments_is_refused():
+    """A SegmentedAperture may be built on any grid (e.g. to count segments) but as a source
+    its segments must span 4 pixels: segment_size 100 m at dx = 60 m is refused."""
+    grid = Grid(64, 60.0)
+    seg = hexagonal_segmented(grid, diameter=1000.0, segment_size=100.0, gap=0.05)
+    with pytest.raises(SamplingError, match=r"^segment_size = 100 m .*use dx <= 25 m$"):
+        from_aperture(grid, WAVELENGTH, seg)
+    fine = Grid(128, 2.5)
+    resolved = hexagonal_segmented(fine, diameter=200.0, segment_size=10.0)
+    assert from_aperture(fine, WAVELENGTH, resolved).power > 0
+
+
+@settings(derandomize=True, max_examples=40, deadline=None)
+@given(w0_px=st.floats(0.3, 6.0), d_px=st.floats(0.5, 12.0))
+def test_source_is_refused_with_a_working_pitch_or_holds_its_power(w0_px, d_px):
+    """Random w0/dx and D/dx: either SamplingError whose suggested dx, applied, is accepted;
+    or accepted with the sampled power within the documented error -- Gaussian
+    4 exp(−π² w0²/(2dx²)) (Siegman eq. 17.5), flat top 0 < 1 − Field.power < 2 dx/D
+    (uniform disk, Goodman §4.4.2; module notes)."""
+    dx = 0.01
+
+    def poisson(f, s):  # 4 exp(−π² w0²/(2dx²)), plus round-off
+        return 1.01 * 4 * np.exp(-np.pi**2 * (s / f.grid.dx) ** 2 / 2) + 1e-13
+
+    for build, size, ok in (
+            (lambda g, s: gaussian(g, WAVELENGTH, w0=s), w0_px * dx,
+             lambda f, s: abs(f.power - 1) <= poisson(f, s)),
+            (lambda g, s: flat_top(g, WAVELENGTH, diameter=s), d_px * dx,
+             lambda f, s: 0 < 1 - f.power < 2 * f.grid.dx / s)):
+        try:
+            field = build(Grid(64, dx), size)
+        except SamplingError as e:
+            fit = _suggested_dx(str(e))
+            field = build(Grid(int(np.ceil(12 * size / fit)) + 4, fit), size)
+        assert ok(field, size)
 
 
 @pytest.mark.parametrize("call, words", [
