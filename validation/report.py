@@ -21,7 +21,7 @@ import re
 from pathlib import Path
 
 from validation.framework import CaseResult, Check, Figure
-from validation.io import atomic_write_json, atomic_write_text
+from lightsail.output import atomic_write_json, atomic_write_text
 from validation.runner import CaseRun, Run
 
 __all__ = ["render_html", "results_dict", "write_report", "read_results", "jsonable",

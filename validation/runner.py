@@ -248,7 +248,7 @@ def fft_description():
 
 def environment(quick: bool) -> dict:
     """Provenance plus FFT backend, CPU and mode, for the report's environment table."""
-    from validation.meta import provenance
+    from lightsail.meta import provenance
 
     env = provenance()
     env.update({"cpu_model": cpu_model(), "cores_available": _cores_available(),

@@ -138,7 +138,7 @@ def test_cli_profile_json_reports_the_library_numbers(capsys):
     """`lightsail atmosphere profile --json` prints r0, θ0, τ0, f_G, σ_R² and the layers."""
     import json
 
-    from validation.cli import main
+    from lightsail.cli import main
     assert main(["atmosphere", "profile", "--model", "hv57", "--wavelength", "1064nm", "--zenith", "30deg",
                  "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
@@ -153,7 +153,7 @@ def test_cli_profile_json_reports_the_library_numbers(capsys):
     (["--model", "layered"], "--layer"),
 ])
 def test_cli_profile_bad_input_exits_2_with_one_line(argv, word, capsys):
-    from validation.cli import main
+    from lightsail.cli import main
     assert main(["atmosphere", "profile", *argv]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and word in err[0]

@@ -197,7 +197,7 @@ def test_cli_screens_writes_fits_cube_with_header_and_preview(tmp_path, capsys):
     method and seed in the header, reproducibly from the seed, plus a PNG preview."""
     from astropy.io import fits
 
-    from validation.cli import main
+    from lightsail.cli import main
     out, png = tmp_path / "s.fits", tmp_path / "p.png"
     argv = ["atmosphere", "screens", "--n", "32", "--dx", "1cm", "--r0", "10cm", "--outer-scale", "100m",
             "--count", "3", "--seed", "1", "--out", str(out), "--plot", str(png), "--dtype", "float64", "--quiet"]
@@ -216,7 +216,7 @@ def test_cli_screens_writes_fits_cube_with_header_and_preview(tmp_path, capsys):
     (["--r0", "1cm"], "coarser"),
 ])
 def test_cli_screens_bad_input_exits_2_with_one_line(extra, word, tmp_path, capsys):
-    from validation.cli import main
+    from lightsail.cli import main
     argv = ["atmosphere", "screens", "--dx", "1cm", "--seed", "1", "--out", str(tmp_path / "x.fits"), *extra]
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()

@@ -14,9 +14,9 @@ import pytest
 
 import validation.cases as cases_pkg
 from validation import report, runner
-from validation.cli import main
+from lightsail.cli import main
 from validation.framework import CaseResult, Figure, check_bound, check_close
-from validation.io import dumps_json
+from lightsail.output import dumps_json
 
 
 def _png(path: Path, label: str) -> Path:

@@ -12,8 +12,6 @@ Rows, all measured in one run on this machine:
 Run: ``python -m validation.benchmarks.bench_kinematics [--quick]``.
 """
 
-import contextlib
-import io
 import sys
 import tempfile
 import time
@@ -23,22 +21,21 @@ from validation.benchmarks._timing import timed
 __all__ = ["run", "main"]
 
 
-def _default_cli_seconds() -> float:
-    from validation.cli import main as cli
+def _default_launch_seconds() -> float:
+    """The default launch as ``lightsail launch`` runs it (numerical η table, closed form
+    overlaid, the folder written), through the library API."""
+    import lightsail
 
-    with tempfile.TemporaryDirectory() as tmp, contextlib.redirect_stdout(io.StringIO()):
+    with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
-        code = cli(["launch", "--out", tmp, "--quiet"])
-        seconds = time.perf_counter() - start
-    if code != 0:
-        raise RuntimeError(f"lightsail launch exited with {code}")
-    return seconds
+        lightsail.launch().write(tmp)
+        return time.perf_counter() - start
 
 
 def run(quick: bool) -> list:
     """Rows: name, seconds, ratios and accuracy numbers."""
     from kinematics import default_scenario, integrate_fixed_step, integrate_launch
-    from validation.commands.launch import ConstantEta, ParkinEta, alpha_switch_distance
+    from lightsail.eta import ConstantEta, ParkinEta, alpha_switch_distance
 
     s = default_scenario()
     eta = ParkinEta(s.wavelength, s.sail_diameter, s.aperture_diameter)
@@ -57,7 +54,7 @@ def run(quick: bool) -> list:
          "beta_error_at_600s": abs(float(fs.beta[-1] - tr.beta[-1]))},
     ]
     if not quick:
-        cli_s = _default_cli_seconds()
+        cli_s = _default_launch_seconds()
         rows.append({"name": "`lightsail launch` default (numerical η table + closed form, files)",
                      "seconds": cli_s, "goal_s": 60.0, "ratio_to_adaptive": cli_s / adaptive_s})
     return rows

@@ -27,7 +27,7 @@ _SEED = "seed paper §2.2 (Fig. 3 discussion)"
 
 def _closed_form_checks(s) -> list:
     from kinematics import C, constant_eta_distance, constant_eta_time, integrate_launch
-    from validation.commands.launch import ConstantEta
+    from lightsail.eta import ConstantEta
 
     eta = 0.6
     tr = integrate_launch(s, ConstantEta(eta), stop_at_vf=False, rtol=1e-13, dt_out=2.0)
@@ -98,14 +98,15 @@ def _plot_convergence(dts, err, coef, s, path: Path) -> Path:
 
 
 def _paper_runs(s, quick: bool) -> list:
-    from validation.commands.launch import make_eta, run_launch
+    import lightsail
 
-    eta = make_eta("numerical", s, tolerance=1e-4 if quick else None)
-    return [run_launch(s, make_eta("closed-form", s), "closed-form"), run_launch(s, eta, "numerical")]
+    result = lightsail.launch(s, eta="closed-form", compare=("numerical",),
+                              numerical=lightsail.NumericalOptions(tolerance=1e-4 if quick else None))
+    return list(result.runs)
 
 
 def _paper_table(runs) -> tuple:
-    from validation.commands.launch import launch_summary
+    from lightsail.launch import launch_summary
 
     header = ["quantity", "paper (seed §2.2)"] + [f"η: {r.label}" for r in runs]
     sums = [launch_summary(r) for r in runs]
@@ -127,14 +128,14 @@ def _paper_table(runs) -> tuple:
 
 def _variants_table(s) -> tuple:
     """The closed-form launch for the paper's other stated parameters."""
-    from validation.commands.launch import make_eta, launch_summary, run_launch
+    import lightsail
 
     variants = [("Table 3, D_b = 4 km (default)", s),
                 ("abstract: 100 GW, 1064 nm", s.replace(laser_power="100 GW", wavelength="1064 nm")),
                 ("D_b = 4000 km as printed", s.replace(aperture_diameter="4000 km"))]
     rows = []
     for name, v in variants:
-        x = launch_summary(run_launch(v, make_eta("closed-form", v), "closed-form"))
+        x = lightsail.launch(v, eta="closed-form", compare=()).summary
         rows.append([name, f"{x['beta_end']:.4f}", f"{x['t_end_s']:.1f}",
                      "not reached" if x["t_vf_s"] is None else f"{x['t_vf_s']:.1f}",
                      "not crossed" if x["t_alpha_switch_s"] is None else f"{x['t_alpha_switch_s']:.1f}"])
@@ -146,7 +147,8 @@ def _variants_table(s) -> tuple:
 def run(out_dir: Path, quick: bool) -> CaseResult:
     """Run the case; see the module docstring."""
     from kinematics import default_scenario
-    from validation.commands.launch import ParkinEta, alpha_switch_distance, plot_launch
+    from lightsail.eta import ParkinEta, alpha_switch_distance
+    from lightsail.figures import plot_launch
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -29,13 +29,12 @@ _SEED = "seed paper §1 ('after the first 30 seconds of launch the drive light r
 
 
 def _launch():
-    from kinematics import default_scenario
-    from validation.commands.launch import ParkinEta, alpha_switch_distance
-    from kinematics import integrate_launch
+    from kinematics import default_scenario, integrate_launch
+    from lightsail.eta import ParkinEta
 
     s = default_scenario()
     eta = ParkinEta(s.wavelength, s.sail_diameter, s.aperture_diameter)
-    return s, integrate_launch(s, eta, dt_out=0.5, breakpoints=[alpha_switch_distance(s)])
+    return s, integrate_launch(s, eta, dt_out=0.5, breakpoints=eta.breakpoints())
 
 
 def _doppler_checks(s, tr) -> list:
@@ -70,7 +69,7 @@ def _separation(s, tr, notes: list) -> tuple:
     from scipy.optimize import brentq
 
     from kinematics import C, constant_eta_time
-    from validation.return_light import separation_summary
+    from lightsail.return_light import separation_summary
     from waveoptics import radiometry as rad
 
     sep1 = separation_summary(tr.t, tr.r, tr.beta, s.wavelength, 1e-9)
@@ -132,13 +131,13 @@ def _limits(s, quick: bool) -> list:
 def _budget(s, tr, out_dir: Path, quick: bool, notes: list) -> tuple:
     from astropy.table import Table
 
-    from validation.return_light import ReturnOptions, compute_return_light, plot_return_light
+    from lightsail.figures import plot_return_light
+    from lightsail.return_light import ReturnOptions, compute_return_light
 
     table = Table({"t": tr.t, "r": tr.r, "beta": tr.beta, "P_b": tr.P_b})
-    scenario = s.as_dict()
     opts = ReturnOptions(n_nodes=6 if quick else 16, tolerance=0.05 if quick else 2e-3, max_nodes=12 if quick else 96,
                          n=64 if quick else 256, n_sail=64 if quick else 256)
-    res = compute_return_light(table, scenario, opts)
+    res = compute_return_light(table, s, opts)
     for k, v in res.columns.items():
         table[k] = v
     path = plot_return_light(table, res.summary, out_dir / "return_light_budget.png")
@@ -170,7 +169,7 @@ def _budget(s, tr, out_dir: Path, quick: bool, notes: list) -> tuple:
 
 
 def _irradiance_figure(s, out_dir: Path, quick: bool) -> Figure:
-    from validation.return_light import plot_projector_irradiance
+    from lightsail.figures import plot_projector_irradiance
     from waveoptics import radiometry as rad
 
     n = 96 if quick else 256

@@ -3,7 +3,7 @@ the Strehl of piston-errored segmented apertures, and η_a of the 4 km projector
 the segment-level turbulence model.
 
 Nothing is tuned. Scintillation: a plane wave through one thin Kolmogorov screen, the
-split-step engine (validation.uplink → waveoptics.plan) against the first-order
+split-step engine (lightsail.uplink → waveoptics.plan) against the first-order
 (Rytov) thin-screen index 4 Σ W sin²(πλLf²) on the screen's own lattice, and against
 the continuum closed form. Segments: random pistons through the sampled hexagonal
 aperture and the focused zoom-Fresnel plan against the exact Gaussian expectations.
@@ -44,7 +44,7 @@ def _continuum_thin_screen(r0: float, wavelength: float, L: float) -> float:
 def _scintillation(L: float, count: int, seed: int, n: int = 256, dx: float = 5e-3, r0: float = 0.4) -> dict:
     """Mean σ_I² over ``count`` realisations behind one screen at 10 m, observed L past it."""
     from atmosphere import cn2, screens
-    from validation import uplink as U
+    from lightsail import uplink as U
     from waveoptics import Field, Grid
 
     f = Field(np.ones((n, n), complex), Grid((n, n), dx), LAM_SCREEN)
@@ -66,7 +66,7 @@ def _extended_path(count: int, seed: int, screens_n: int = 8, L: float = 2000.0,
     """Plane wave through ``screens_n`` equal screens (uniform Cn² over L): split-step
     σ_I² vs the first-order sum over the screens and vs 1.23 Cn² k^(7/6) L^(11/6)."""
     from atmosphere import cn2, screens
-    from validation import uplink as U
+    from lightsail import uplink as U
     from waveoptics import Field, Grid
 
     f = Field(np.ones((n, n), complex), Grid((n, n), dx), LAM_SCREEN)
@@ -89,7 +89,7 @@ def _hv57_uplink(count: int, seed: int) -> dict:
     """HV5/7 (5 equivalent layers, zenith) from a 15 cm Gaussian sub-aperture beam to 20 km:
     ``count`` realisations; core-averaged σ_I² and the ensemble index near the axis."""
     from atmosphere import cn2
-    from validation import uplink as U
+    from lightsail import uplink as U
     from waveoptics import Grid, gaussian
 
     lam, w0 = 1.064e-6, 0.15
@@ -146,7 +146,7 @@ def _plot_scintillation(rows, path: Path) -> Path:
 
 def _piston_strehl(variances, draws: int, seed: int) -> list:
     """Mean on-axis Strehl with independent pistons (K = 19) vs the exact expectation."""
-    from validation import uplink as U
+    from lightsail import uplink as U
 
     fs = U.focused_segments(aperture_diameter=5.0, segment_size=1.0, wavelength=LAM_SCREEN, z=1e4,
                             sail_diameter=0.006, n=96, n_out=64, rings=2)
@@ -167,7 +167,7 @@ def _piston_strehl(variances, draws: int, seed: int) -> list:
 def _correlated(draws: int, seed: int) -> dict:
     """Sail power with lattice-model pistons (K = 7, r0 = 2.5 s) vs Σ e^{−D/2} ∫U_j U_l*."""
     from atmosphere.segments import segment_draws
-    from validation import uplink as U
+    from lightsail import uplink as U
 
     fs = U.focused_segments(aperture_diameter=3.0, segment_size=1.0, wavelength=LAM_SCREEN, z=1e4,
                             sail_diameter=0.006, n=96, n_out=64, rings=1)
@@ -184,7 +184,7 @@ def _launch_eta(sizes, draws: int, seed: int) -> list:
     """η_a of the 4 km projector (HV5/7 zenith r0 at 1060 nm), AO on piston/tip/tilt
     leaving λ/20 piston and 0.05 λ/s tilt noise per segment."""
     from atmosphere import cn2
-    from validation import uplink as U
+    from lightsail import uplink as U
 
     lam = LAUNCH["wavelength"]
     r0 = cn2.fried_parameter(cn2.hv57(), lam)
@@ -208,7 +208,7 @@ def _small_segment_eta(r0: float, variance: float, sizes=(0.05, 0.1, 0.2, 0.3, 0
 def _launch_piston_check(draws: int, seed: int, n: int) -> dict:
     """4 km aperture, 400 m segments, AO leaving only white piston noise λ/8: the lattice
     ratio from atmospheric_eta_a vs the exact independent-piston expectation."""
-    from validation import uplink as U
+    from lightsail import uplink as U
 
     lam = LAUNCH["wavelength"]
     res = U.atmospheric_eta_a(segment_size=400.0, r0=0.1222, rng=np.random.default_rng(seed), draws=draws,

@@ -1,4 +1,4 @@
-"""Tests of validation.uplink: split-step uplink through Cn² layers and the segment-level
+"""Tests of lightsail.uplink: split-step uplink through Cn² layers and the segment-level
 atmospheric factor η_a (composition of atmosphere and waveoptics)."""
 
 import math
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from atmosphere import cn2, screens, segments
-from validation import uplink as U
+from lightsail import uplink as U
 from waveoptics import Field, Grid, angular_spectrum, gaussian
 
 LAM = 1.0e-6

@@ -9,8 +9,8 @@ import astropy.units as u
 import pytest
 from astropy.table import Table
 
-from validation.cli import main
-from validation.return_light import COLUMNS
+from lightsail.cli import main
+from lightsail.return_light import COLUMNS
 
 C = 299792458.0
 FAST = ["--nodes", "4", "--tolerance", "0.5", "--n", "64", "--n-sail", "64", "--quiet"]

@@ -7,11 +7,11 @@ import sys
 import numpy as np
 import pytest
 
-from validation.cli import main
+from lightsail.cli import main
 
 
 def _run(*argv):
-    return subprocess.run([sys.executable, "-m", "validation.cli", *argv], capture_output=True, text=True, timeout=120)
+    return subprocess.run([sys.executable, "-m", "lightsail.cli", *argv], capture_output=True, text=True, timeout=120)
 
 
 def test_plan_json_names_the_zoom_transform_for_the_launch_geometry(capsys):
@@ -55,7 +55,7 @@ def test_propagate_writes_npz_with_the_documented_keys(tmp_path):
       "--dx", "1mm", "--out", "x.npz", "--memory-budget", "1 MiB"], "memory"),
 ])
 def test_bad_input_is_one_line_exit_2(argv, needle, tmp_path):
-    r = subprocess.run([sys.executable, "-m", "validation.cli", *argv], capture_output=True, text=True,
+    r = subprocess.run([sys.executable, "-m", "lightsail.cli", *argv], capture_output=True, text=True,
                        timeout=120, cwd=tmp_path)
     assert r.returncode == 2, r.stderr
     lines = [line for line in r.stderr.splitlines() if line.strip() and "Warning" not in line]

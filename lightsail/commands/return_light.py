@@ -2,7 +2,7 @@
 
 Reads a ``lightsail launch`` folder (default ``./launch-out``), computes the return
 light at every output time (wave optics at log-spaced distances, interpolated between
-them; :mod:`validation.return_light`), adds the columns ``t_observed_s,
+them; :func:`lightsail.return_light.return_light`), adds the columns ``t_observed_s,
 lambda_return_m, delta_lambda_m, return_power_w, return_photon_rate_s,
 collected_fraction, subaperture_photon_rate_s, thermal_background_rate_s,
 leak_background_rate_s, signal_to_background`` to ``timeseries.ecsv``/``.csv``,
@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import sys
 
-from validation.commands._common import positive_quantity, quantity
+from lightsail.units import positive_quantity, quantity
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
 
@@ -64,10 +64,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
 
 
-def _options(args):
-    from validation.return_light import ReturnOptions
-
-    return ReturnOptions(separation=args.separation, subaperture=args.subaperture, n_nodes=args.nodes,
+def _options(args) -> dict:
+    """:class:`lightsail.return_light.ReturnOptions` fields from the options."""
+    return dict(separation=args.separation, subaperture=args.subaperture, n_nodes=args.nodes,
                          tolerance=args.tolerance, max_nodes=args.max_nodes, n=args.n, n_sail=args.n_sail,
                          segment_size=args.segment_size, gap=args.gap,
                          diffuse_fraction=args.diffuse_fraction, diffuse=args.diffuse,
@@ -102,16 +101,14 @@ def _human(s: dict, folder) -> str:
 
 
 def run(args) -> int:
-    """Run ``lightsail return-light``; bad input raises ValueError (exit 2)."""
-    from validation.io import dumps_json
-    from validation.progress import bar
-    from validation.return_light import compute_return_light, load_launch, update_launch_folder
+    """Run ``lightsail return-light``; bad input raises an InputError (exit 2)."""
+    from lightsail.output import dumps_json
+    from lightsail.progress import bar
+    from lightsail.return_light import return_light
 
-    table, summary, scenario = load_launch(args.launch_dir)
-    options = _options(args)
     progress = None if args.quiet else bar("return-light: wave optics")
-    result = compute_return_light(table, scenario, options, progress=progress, launch_summary=summary)
-    update_launch_folder(args.launch_dir, table, summary, result, plot=not args.no_plot)
+    result = return_light(args.launch_dir, progress=progress, **_options(args))
+    result.write(args.launch_dir, plot=not args.no_plot)
     if args.json:
         print(dumps_json({k: v for k, v in result.summary.items() if k != "nodes"}))
     else:

@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from validation.cli import main
+from lightsail.cli import main
 
 
 def _summary(tmp_path, capsys, *extra):

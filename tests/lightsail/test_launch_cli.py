@@ -9,8 +9,7 @@ import pytest
 from astropy.table import Table
 
 from kinematics import COLUMNS
-from validation.cli import main
-from validation.commands import launch
+from lightsail.cli import main
 
 KEYS = ("t_end_s", "beta_end", "distance_end_m", "accel_start_m_s2", "accel_start_g", "t_alpha_switch_s",
         "t_vf_s", "energy_delivered_j", "eta_source", "scenario", "provenance", "version", "runs")
@@ -58,7 +57,7 @@ def test_out_that_is_a_file_is_bad_input(capsys, tmp_path):
 def test_json_summary_keys_and_output_files(tmp_path):
     """Subprocess: stdout is exactly summary.json; every agreed file and column exists."""
     out = tmp_path / "o"
-    proc = subprocess.run([sys.executable, "-m", "validation.cli", "launch", "--eta", "closed-form",
+    proc = subprocess.run([sys.executable, "-m", "lightsail.cli", "launch", "--eta", "closed-form",
                            "--out", str(out), "--json", "--t-end", "300 s", "--dt-out", "2 s"],
                           capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
@@ -87,17 +86,17 @@ def test_saved_scenario_reruns_to_the_same_result(tmp_path, capsys):
 
 def test_interrupted_write_leaves_no_partial_folder(tmp_path, monkeypatch):
     """Ctrl-C while writing (here: while plotting) leaves neither files nor temp folders."""
-    from kinematics import default_scenario
+    import lightsail
+    import lightsail.figures
 
-    run = launch.run_launch(default_scenario(), launch.ConstantEta(1.0), "constant:1", dt_out=10.0)
-    summary = {**launch.launch_summary(run), "provenance": {}}
+    result = lightsail.launch(eta="constant:1", compare=(), dt_out=10.0)
 
     def interrupt(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(launch, "plot_launch", interrupt)
+    monkeypatch.setattr(lightsail.figures, "launch_figure", interrupt)
     with pytest.raises(KeyboardInterrupt):
-        launch.write_outputs(tmp_path / "o", [run], summary)
+        result.write(tmp_path / "o")
     assert list(tmp_path.iterdir()) == []
 
 

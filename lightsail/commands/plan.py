@@ -2,9 +2,9 @@
 
 import math
 
-from validation.commands._common import (add_focus_arguments, curvature_from_args, positive_int,
-                                         positive_quantity)
-from validation.io import dumps_json
+from lightsail.commands._options import add_focus_arguments, curvature_from_args
+from lightsail.output import dumps_json
+from lightsail.units import positive_int, positive_quantity
 
 NAME = "plan"
 HELP = "print the sampling plan (methods, steps, N, pitch, constraints) for one propagation"

@@ -11,8 +11,8 @@ import math
 import astropy.units as u
 import numpy as np
 
-from validation.commands._common import positive_int, quantity
-from validation.io import atomic_path, dumps_json
+from lightsail.units import positive_int, quantity
+from lightsail.output import atomic_path, dumps_json
 
 NAME = "atmosphere"
 HELP = "turbulence profile parameters (r0, θ0, τ0, Greenwood, Rytov) and phase-screen cubes"
@@ -124,7 +124,7 @@ def _profile(args) -> int:
            "rytov_note": "2.25 k^7/6 sec^11/6 ∫Cn² h^5/6 dh: point source on the ground to a target far "
                          "above the turbulence (= plane-wave downlink value; Andrews & Phillips 2005 ch. 12)"}
     if args.json:
-        from validation.meta import provenance
+        from lightsail.meta import provenance
         print(dumps_json(out | {"provenance": provenance()}))
         return 0
     print(f"{profile.name} at {args.wavelength * 1e9:.1f} nm, zenith {math.degrees(args.zenith):.2f} deg")
@@ -142,7 +142,7 @@ def _profile(args) -> int:
 
 def _screens(args) -> int:
     from atmosphere import screens
-    from validation.progress import bar
+    from lightsail.progress import bar
 
     if not str(args.out).lower().endswith((".fits", ".fit", ".fts", ".fits.gz")):
         raise ValueError(f"--out must be a FITS file name (.fits), got {args.out!r}")
@@ -168,7 +168,7 @@ def _screens(args) -> int:
 def _write_fits(path, cube, model, args) -> None:
     from astropy.io import fits
 
-    from validation.meta import provenance
+    from lightsail.meta import provenance
 
     hdu = fits.PrimaryHDU(cube)
     h = hdu.header

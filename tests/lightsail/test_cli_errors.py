@@ -1,6 +1,6 @@
 """Bad input to ``lightsail`` exits with code 2 and one error line, never a traceback.
 
-Run as a subprocess (``python -m validation.cli``) so the exit code and stderr are
+Run as a subprocess (``python -m lightsail.cli``) so the exit code and stderr are
 exactly what a user sees. Unit-string options are found by introspecting each
 subcommand that exists when the test runs: any option whose default is a string
 that parses as an astropy Quantity with a unit (e.g. "4 km") is given a string
@@ -16,13 +16,13 @@ import sys
 
 import pytest
 
-from validation.cli import build_parser
+from lightsail.cli import build_parser
 
 TIMEOUT = 120  # s; bad input must be rejected before any long computation
 
 
 def _lightsail(args, cwd):
-    return subprocess.run([sys.executable, "-m", "validation.cli", *args], capture_output=True,
+    return subprocess.run([sys.executable, "-m", "lightsail.cli", *args], capture_output=True,
                           text=True, cwd=cwd, timeout=TIMEOUT)
 
 
@@ -129,7 +129,7 @@ class _Result:
 def _in_process(args, capsys) -> _Result:
     """``lightsail ARGS`` in this process (argparse errors exit via SystemExit); an
     uncaught exception fails the test with its traceback."""
-    from validation.cli import main
+    from lightsail.cli import main
 
     capsys.readouterr()
     try:
@@ -166,5 +166,5 @@ def _first_option_per_command() -> list:
 @pytest.mark.parametrize("command,option,unit,by_argparse", _first_option_per_command() or [pytest.param(
     None, None, None, None, marks=pytest.mark.skip(reason="no subcommand with a unit option yet"))])
 def test_bad_unit_string_from_the_shell_has_no_traceback(command, option, unit, by_argparse, tmp_path):
-    """As a user sees it: a separate ``python -m validation.cli`` process."""
+    """As a user sees it: a separate ``python -m lightsail.cli`` process."""
     _assert_bad_input(_lightsail([*command, option, "12 bananas"], tmp_path), *((option,) if by_argparse else ()))

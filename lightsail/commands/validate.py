@@ -9,6 +9,8 @@ summary list them), 2 for bad input such as an unknown case name.
 import sys
 from pathlib import Path
 
+from lightsail.errors import InputError
+
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
 
 NAME = "validate"
@@ -65,13 +67,13 @@ def run(args) -> int:
     """Run the selected cases, write the report, return 0 (pass) or 1 (fail)."""
     if args.list:
         return _list_cases()
-    from validation.io import dumps_json
+    from lightsail.output import dumps_json
     from validation.report import results_dict, write_report
     from validation.runner import run_cases
 
     out = Path(args.out)
     if out.exists() and not out.is_dir():
-        raise ValueError(f"--out must be a folder, but {out} is a file; give a folder path")
+        raise InputError(f"--out must be a folder, but {out} is a file; give a folder path")
     result = run_cases(args.cases, out, args.quick, log=_log)
     html_path, _ = write_report(result)
     _summary(result, html_path)

@@ -4,9 +4,9 @@ import json
 
 import numpy as np
 
-from validation.commands._common import (add_focus_arguments, curvature_from_args, positive_int,
-                                         positive_quantity, quantity)
-from validation.io import atomic_path, dumps_json
+from lightsail.commands._options import add_focus_arguments, curvature_from_args
+from lightsail.output import atomic_path, dumps_json
+from lightsail.units import positive_int, positive_quantity, quantity
 
 NAME = "propagate"
 HELP = "propagate one source beam through the planner and write the output field (npz) and an image"
@@ -79,7 +79,7 @@ def build_source(args):
 
 
 def run(args) -> int:
-    from validation.meta import provenance
+    from lightsail.meta import provenance
     from waveoptics.plan import execute, plan_for_field
 
     src = build_source(args)

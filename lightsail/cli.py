@@ -1,17 +1,18 @@
 """The ``lightsail`` console command.
 
-Each subcommand is a module in :mod:`validation.commands` defining ``NAME``, ``HELP``,
+Each subcommand is a module in :mod:`lightsail.commands` defining ``NAME``, ``HELP``,
 ``add_arguments(parser)`` and ``run(args) -> int``; they are discovered, so adding a
-subcommand touches no shared file. Bad input (any ``ValueError``, an unreadable file)
-prints one line ``lightsail <cmd>: error: ...`` and exits with code 2.
+subcommand touches no shared file. Exit codes (:mod:`lightsail.errors`): 0 success,
+1 failed validation checks, 2 bad input (one line ``lightsail <cmd>: error: ...``),
+3 a solver or internal failure (said to be one, with how to report it), 130 interrupted.
 """
 
-import argparse
 import importlib
 import pkgutil
 import sys
 
-import validation.commands as _commands
+import lightsail.commands as _commands
+from lightsail.commands import OneLineParser, run_command
 
 __all__ = ["main", "build_parser"]
 
@@ -26,18 +27,11 @@ def _command_modules() -> list:
     return sorted(mods, key=lambda m: (rank.get(m.NAME, len(rank)), m.NAME))
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse with one-line usage errors (exit code 2, no usage dump)."""
-
-    def error(self, message):
-        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see --help)\n")
-
-
-def build_parser() -> argparse.ArgumentParser:
+def build_parser() -> OneLineParser:
     """The argument parser with every discovered subcommand."""
     from waveoptics import __version__
 
-    parser = _Parser(
+    parser = OneLineParser(
         prog="lightsail", description="Physical optics and kinematics of laser-driven light sails.")
     parser.add_argument("--version", action="version", version=f"lightsail-optics {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -49,27 +43,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    """Entry point; returns the exit code (0 success, 1 failed checks, 2 bad input)."""
+    """Entry point; returns the exit code (see the module notes)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     if not hasattr(args, "_run"):
         parser.print_help()
         return 2
-    try:
-        return int(args._run(args) or 0)
-    except (ValueError, TypeError, OSError, KeyError) as e:
-        print(f"lightsail {args.command}: error: {_one_line(e)}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"lightsail {args.command}: interrupted", file=sys.stderr)
-        return 130
-
-
-def _one_line(e: BaseException) -> str:
-    text = str(e) or type(e).__name__
-    if isinstance(e, OSError) and e.filename:
-        text = f"{e.strerror or text}: {e.filename}"
-    return " ".join(text.split())
+    return run_command(args._run, args, args.command)
 
 
 if __name__ == "__main__":

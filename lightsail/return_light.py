@@ -36,9 +36,11 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["ReturnOptions", "ReturnLightResult", "load_launch", "separation_summary", "point_ahead_summary",
-           "compute_return_light", "update_launch_folder", "plot_return_light", "plot_projector_irradiance",
-           "node_table", "PAPER_SEPARATION_TIME_S", "COLUMNS"]
+from lightsail.errors import ConfigError, InputError
+
+__all__ = ["ReturnOptions", "ReturnLightResult", "return_light", "load_launch", "separation_summary",
+           "point_ahead_summary", "compute_return_light", "update_launch_folder", "node_table",
+           "PAPER_SEPARATION_TIME_S", "COLUMNS"]
 
 PAPER_SEPARATION_TIME_S = 30.0  # seed §1: usable "after the first 30 seconds of launch"
 _C = 299792458.0
@@ -104,43 +106,57 @@ class ReturnOptions:
 
 @dataclass(frozen=True, eq=False)
 class ReturnLightResult:
-    """Columns (name -> array, SI), the wave-optics nodes and the summary dict."""
+    """Columns (name -> array, SI), the wave-optics nodes and the summary dict; with the
+    launch it was computed for (time-series table and summary), :meth:`write` adds it
+    to that launch's folder."""
 
     columns: dict
     nodes: list
     summary: dict
+    launch_table: object = None
+    launch_summary: dict | None = None
+
+    def write(self, folder, *, plot: bool = True) -> list:
+        """Add the columns, the ``return_light`` record and the figures to the launch
+        folder ``folder`` (:func:`update_launch_folder`); returns the written paths."""
+        if self.launch_table is None:
+            raise InputError("this return-light result has no launch to write into; use lightsail.return_light()")
+        return update_launch_folder(folder, self.launch_table, self.launch_summary or {}, self, plot=plot)
 
 
 # ----------------------------------------------------------------------------- input
 def load_launch(path) -> tuple:
-    """(table, summary dict, scenario dict) of a ``lightsail launch`` folder.
+    """(table, summary dict, scenario) of a ``lightsail launch`` folder; the scenario is
+    read from the folder's ``scenario.toml`` (what the launch ran), not from the summary.
 
-    Raises ValueError (one line) when the folder, its files or the needed columns
+    Raises ConfigError (one line) when the folder, its files or the needed columns
     (t, r, beta, P_b) are missing.
     """
     from astropy.table import Table
 
+    from kinematics import load_scenario
+
     folder = Path(path)
     if not folder.is_dir():
-        raise ValueError(f"launch folder {folder} does not exist; run `lightsail launch --out {folder}` first")
-    for name in ("timeseries.ecsv", "summary.json"):
+        raise ConfigError(f"launch folder {folder} does not exist; run `lightsail launch --out {folder}` first")
+    for name in ("timeseries.ecsv", "summary.json", "scenario.toml"):
         if not (folder / name).is_file():
-            raise ValueError(f"{folder} is not a launch folder: {name} is missing (run `lightsail launch`)")
+            raise ConfigError(f"{folder} is not a launch folder: {name} is missing (run `lightsail launch`)")
     try:
         table = Table.read(folder / "timeseries.ecsv", format="ascii.ecsv")
         summary = json.loads((folder / "summary.json").read_text())
     except (OSError, ValueError) as e:
-        raise ValueError(f"cannot read the launch in {folder}: {' '.join(str(e).split())}") from e
+        raise ConfigError(f"cannot read the launch in {folder}: {' '.join(str(e).split())}") from e
     missing = [c for c in ("t", "r", "beta", "P_b") if c not in table.colnames]
     if missing or len(table) < 2:
-        raise ValueError(f"{folder}/timeseries.ecsv lacks columns {missing} or has < 2 rows; rerun `lightsail launch`")
-    scenario = summary.get("scenario") or dict(table.meta).get("scenario")
+        raise ConfigError(f"{folder}/timeseries.ecsv lacks columns {missing} or has < 2 rows; rerun `lightsail launch`")
+    return table, summary, load_scenario(folder / "scenario.toml")
+
+
+def _scenario_value(scenario, key: str) -> float:
+    """A scenario value [SI] from a :class:`kinematics.Scenario` or its ``as_dict()`` record."""
     if not isinstance(scenario, dict):
-        raise ValueError(f"{folder}/summary.json has no scenario; rerun `lightsail launch`")
-    return table, summary, scenario
-
-
-def _scenario_value(scenario: dict, key: str) -> float:
+        return float(getattr(scenario, key))
     item = scenario[key]
     return float(item["value"] if isinstance(item, dict) else item)
 
@@ -352,8 +368,9 @@ def update_launch_folder(folder, table, summary: dict, result: ReturnLightResult
     summary.json, and write return_light.png; every file is replaced atomically."""
     from astropy.table import Column
 
-    from validation.io import atomic_path, atomic_write_json
-    from validation.meta import provenance
+    from lightsail.figures import plot_projector_irradiance, plot_return_light
+    from lightsail.meta import provenance
+    from lightsail.output import atomic_path, atomic_write_json
 
     folder = Path(folder)
     out = table.copy()
@@ -385,46 +402,6 @@ def update_launch_folder(folder, table, summary: dict, result: ReturnLightResult
     return written + [folder / "summary.json"]
 
 
-def plot_return_light(table, summary: dict, path) -> Path:
-    """Photon rates (return, per sub-aperture, backgrounds) and Δλ against time."""
-    from matplotlib.figure import Figure
-
-    from validation.io import atomic_path
-
-    t = np.asarray(table["t"], dtype=float)
-    fig = Figure(figsize=(10, 4.2), layout="constrained")
-    ax1, ax2 = fig.subplots(1, 2)
-    for key, label, style in (("return_photon_rate_s", "return, whole aperture", "-"),
-                              ("subaperture_photon_rate_s", f"per {summary['subaperture_m'] * 100:g} cm sub-aperture",
-                               "--"),
-                              ("leak_background_rate_s", "drive-light leak", ":"),
-                              ("thermal_background_rate_s", "sail thermal (band)", "-.")):
-        y = np.asarray(table[key], dtype=float)
-        if np.any(y > 0):
-            ax1.plot(t, np.where(y > 0, y, np.nan), style, label=label)
-    ax1.set_yscale("log")
-    ax1.set_xlabel("reflection time t at the sail [s]")
-    ax1.set_ylabel("photon rate at the projector [1/s]")
-    ax1.legend(fontsize=8)
-    ax1.grid(alpha=0.3, which="both")
-    dl = np.asarray(table["delta_lambda_m"], dtype=float) * 1e9
-    pos = t > 0  # log time axis: the separation is reached within the first seconds
-    ax2.plot(t[pos], dl[pos], label="Δλ vs reflection time")
-    ax2.plot(np.asarray(table["t_observed_s"], dtype=float), dl, "--", label="Δλ vs arrival time at projector")
-    ax2.set_xscale("log")
-    ax2.axhline(summary["separation_m"] * 1e9, color="0.4", lw=0.8, ls=":", label="separation")
-    ax2.axvline(30.0, color="r", lw=0.8, ls=":", label="paper's 30 s")
-    ax2.set_yscale("log")
-    ax2.set_xlabel("time since launch start [s]")
-    ax2.set_ylabel("Doppler shift Δλ = λ_r − λ0 [nm]")
-    ax2.legend(fontsize=8)
-    ax2.grid(alpha=0.3, which="both")
-    fig.suptitle("Return light: Doppler-shifted sail reflection at the projector")
-    with atomic_path(path) as p:
-        fig.savefig(p, dpi=110)
-    return Path(path)
-
-
 def node_table(nodes):
     """The wave-optics nodes as an astropy Table (per-segment fractions as a 2-D column
     when the projector is segmented)."""
@@ -446,24 +423,26 @@ def node_table(nodes):
     return table
 
 
-def plot_projector_irradiance(first, last, aperture_diameter: float, path) -> Path:
-    """Return irradiance at the projector plane (the seed's 'analysis plane') for two
-    wave-optics nodes, with the aperture outline."""
-    from matplotlib.figure import Figure
-    from matplotlib.patches import Circle
+def return_light(launch, *, progress=None, **options) -> ReturnLightResult:
+    """The Doppler-shifted return light along a launch.
 
-    from validation.io import atomic_path
+    Parameters
+    ----------
+    launch : lightsail.launch.LaunchResult, str or Path
+        A launch result, or a folder written by ``lightsail launch``.
+    progress : callable(done, total), optional
+        Progress of the wave-optics nodes.
+    **options
+        :class:`ReturnOptions` fields (SI), e.g. ``separation=1e-9``, ``subaperture=0.1``.
 
-    fig = Figure(figsize=(10, 4.2), layout="constrained")
-    for ax, node in zip(fig.subplots(1, 2), (first, last)):
-        g = node.irradiance.grid
-        ext = np.array([g.x[0], g.x[-1], g.y[0], g.y[-1]]) / 1e3
-        im = ax.imshow(node.irradiance_map(), extent=ext, origin="lower", cmap="inferno")
-        ax.add_patch(Circle((0, 0), aperture_diameter / 2e3, fill=False, color="c", lw=0.8))
-        ax.set_title(f"z = {node.z:.3g} m, β = {node.beta:.3g}: collected {node.collected_fraction:.3g}", fontsize=9)
-        ax.set_xlabel("x [km]")
-        ax.set_ylabel("y [km]")
-        fig.colorbar(im, ax=ax, label="irradiance per W reflected [W/m² per W]")
-    with atomic_path(path) as p:
-        fig.savefig(p, dpi=100)
-    return Path(path)
+    Returns
+    -------
+    ReturnLightResult
+        Its :meth:`~ReturnLightResult.write` adds the columns to a launch folder.
+    """
+    if isinstance(launch, (str, Path)):
+        table, summary, scenario = load_launch(launch)
+    else:
+        table, summary, scenario = launch.trajectory, launch.summary, launch.scenario
+    res = compute_return_light(table, scenario, ReturnOptions(**options), progress=progress, launch_summary=summary)
+    return ReturnLightResult(res.columns, res.nodes, res.summary, table, summary)

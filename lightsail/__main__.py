@@ -1,0 +1,8 @@
+"""``python -m lightsail``: the same as the ``lightsail`` command."""
+
+import sys
+
+from lightsail.cli import main
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,147 @@
+"""``lightsail launch``: the relativistic launch (seed eqs. 7-12) fed by an η(z) source.
+
+A thin shell over :func:`lightsail.launch.launch`: options become the library's
+arguments, the result is written with :meth:`~lightsail.launch.LaunchResult.write`
+(the folder's files are described in :mod:`lightsail.launch`), and ``summary.json``
+or a few human-readable lines are printed.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+from lightsail.errors import InputError
+from lightsail.units import positive_quantity, quantity
+
+__all__ = ["NAME", "HELP", "add_arguments", "run"]
+
+NAME = "launch"
+HELP = ("Integrate the relativistic light-sail launch (seed eqs. 7-12) with η from wave optics, "
+        "Parkin's closed form or a constant; writes time series, summary.json and a Fig.-3 panel.")
+DEFAULT_OUT = "launch-out"
+
+
+def add_arguments(parser) -> None:
+    """Options of ``lightsail launch``."""
+    parser.add_argument("scenario", nargs="?", default=None, metavar="SCENARIO.toml",
+                        help="scenario file (keys with units; omitted keys take the seed's Table 3); "
+                             "default: Table 3 with D_b = 4 km")
+    parser.add_argument("--eta", default=None, metavar="SOURCE",
+                        help="efficiency source: closed-form, numerical or constant:X (default: numerical, "
+                             "with the closed form overlaid)")
+    parser.add_argument("--beam", default="uniform", help="beam for --eta numerical (default: uniform)")
+    parser.add_argument("--truncation", type=float, default=None,
+                        help="Gaussian 1/e² radius / aperture radius for --beam gaussian")
+    parser.add_argument("--aperture", default="circular",
+                        help="projector aperture for --eta numerical: circular, annular or hexagonal (default: circular)")
+    parser.add_argument("--aperture-option", action="append", default=[], metavar="KEY=VALUE",
+                        help='aperture option for --eta numerical, e.g. inner_diameter="1 km", '
+                             'segment_size="100 m", gap="5 cm" (repeatable)')
+    parser.add_argument("--focus", default="sail",
+                        help="focus for --eta numerical: sail, none, schedule or a distance in m (default: sail)")
+    parser.add_argument("--eta-points", type=int, default=32, metavar="N",
+                        help="initial log-spaced distances of the numerical η table, refined until its "
+                             "spline is within 1e-6 (default 32)")
+    parser.add_argument("--eta-tolerance", type=float, default=None, metavar="TOL",
+                        help="spline tolerance of the numerical η table (default: waveoptics' 5e-7; "
+                             "1e-4 is ~10× faster, e.g. for 2-D segmented apertures)")
+    parser.add_argument("--eta-a", default="scenario", metavar="SOURCE",
+                        help="atmospheric transmission η_a: 'scenario' (the scenario's value, Table 3: 1), a "
+                             "number in (0, 1], or 'atmosphere': the coherent fraction of an AO-corrected "
+                             "segmented projector through HV5/7 (see --segment-size, --zenith, --piston-noise, "
+                             "--tilt-noise, --outer-scale)")
+    parser.add_argument("--segment-size", default=0.1, type=positive_quantity("m", "--segment-size"),
+                        metavar="LENGTH", help="flat-to-flat segment width for --eta-a atmosphere (default: 10cm)")
+    parser.add_argument("--zenith", default=0.0, type=quantity("rad", "--zenith"), metavar="ANGLE",
+                        help="zenith angle for --eta-a atmosphere, e.g. 30deg (default: 0)")
+    parser.add_argument("--piston-noise", default=0.0, type=quantity("m", "--piston-noise"), metavar="LENGTH",
+                        help="residual piston OPD rms per segment after AO for --eta-a atmosphere, e.g. 20nm")
+    parser.add_argument("--tilt-noise", default=0.0, type=quantity("rad", "--tilt-noise"), metavar="ANGLE",
+                        help="residual tip/tilt rms per axis per segment after AO for --eta-a atmosphere")
+    parser.add_argument("--outer-scale", default=math.inf, type=positive_quantity("m", "--outer-scale"),
+                        metavar="LENGTH", help="outer scale L0 for --eta-a atmosphere (default: Kolmogorov)")
+    parser.add_argument("--t-end", default=None, metavar="TIME", help="launch duration (default: the scenario's, 600 s)")
+    parser.add_argument("--dt-out", default="1 s", metavar="TIME", help="output interval (default: 1 s)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help='override a scenario key, e.g. --set laser_power="100 GW" (repeatable)')
+    parser.add_argument("--no-stop-at-vf", action="store_true",
+                        help="keep going after v reaches v_f (default: stop there, as the seed's loop does)")
+    parser.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help=f"output folder (default: ./{DEFAULT_OUT})")
+    parser.add_argument("--json", action="store_true", help="print summary.json to stdout")
+    parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+
+
+def _overrides(args) -> dict:
+    """Scenario overrides from ``--set KEY=VALUE`` and ``--t-end``."""
+    changes = {}
+    for item in args.set:
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise InputError(f"--set needs KEY=VALUE, got {item!r}; e.g. --set laser_power=\"100 GW\"")
+        changes[key.strip()] = value.strip().strip("'\"")
+    if args.t_end is not None:
+        changes["t_end"] = args.t_end
+    return changes
+
+
+def _numerical(args):
+    from lightsail.eta import NumericalOptions
+    from lightsail.units import key_values
+
+    return NumericalOptions(beam=args.beam, truncation=args.truncation, focus=args.focus,
+                            eta_points=args.eta_points, aperture=args.aperture,
+                            aperture_options=key_values(args.aperture_option, "--aperture-option"),
+                            tolerance=args.eta_tolerance)
+
+
+def _ao(args):
+    from lightsail.eta_a import SegmentAO
+
+    return SegmentAO(segment_size=args.segment_size, zenith=args.zenith, piston_noise=args.piston_noise,
+                     tilt_noise=args.tilt_noise, outer_scale=args.outer_scale)
+
+
+def _log(args, text: str) -> None:
+    if not args.quiet:
+        print(f"launch: {text}", file=sys.stderr, flush=True)
+
+
+def _human(summary: dict) -> str:
+    lines = [f"launch: {summary['scenario']['name']}"]
+    for s in summary["runs"]:
+        t_sw = f"{s['t_alpha_switch_s']:.1f} s" if s["t_alpha_switch_s"] is not None else "not crossed"
+        t_vf = f"{s['t_vf_s']:.1f} s" if s["t_vf_s"] is not None else "not reached"
+        lines.append(f"  η {s['label']}: β = {s['beta_end']:.4f} at t = {s['t_end_s']:.0f} s, "
+                     f"r = {s['distance_end_m']:.4g} m, a0 = {s['accel_start_m_s2']:.4g} m/s² "
+                     f"({s['accel_start_g']:.0f} g), α switch {t_sw}, v_f {t_vf}, "
+                     f"E_delivered = {s['energy_delivered_j']:.4g} J")
+    lines.append(f"  wrote {summary['out_dir']}")
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    """Run ``lightsail launch``; returns 0 (bad input raises an InputError → exit 2)."""
+    from lightsail.launch import launch
+    from lightsail.output import dumps_json
+    from lightsail.progress import bar
+    from lightsail.units import duration
+
+    dt_out = duration(args.dt_out, "--dt-out")
+    out_dir = Path(args.out)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InputError(f"--out {out_dir} exists and is not a folder; give a folder name")
+    eta = "numerical" if args.eta is None else args.eta
+    result = launch(args.scenario, eta=eta, compare=("closed-form",), numerical=_numerical(args),
+                    eta_a=args.eta_a, ao=_ao(args), dt_out=dt_out, stop_at_vf=not args.no_stop_at_vf,
+                    progress=None if args.quiet else bar("launch: numerical η table"), **_overrides(args))
+    record = result.summary["eta_a_source"]
+    if record["source"] != "scenario":
+        _log(args, f"η_a = {record['eta_a']:.4g} ({record['source']})")
+    for r in result.runs:
+        _log(args, f"{r.label}: integrated in {r.seconds:.3f} s")
+    result.write(out_dir)
+    summary = result.summary_at(out_dir)
+    print(dumps_json(summary) if args.json else _human(summary))
+    return 0

@@ -1,0 +1,179 @@
+"""η(z) by wave optics beside Parkin's closed form (seed eqs. 1-6), the corrected closed
+form and Slepian's prolate bound, at chosen distances: the library behind
+``lightsail efficiency``.
+
+References
+----------
+Seed paper eqs. 1-6; :func:`waveoptics.efficiency.transfer_efficiency` (Hankel and 2-D
+engines); Slepian (1964) via :mod:`waveoptics.prolate`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from lightsail.errors import InputError
+from lightsail.units import positive_si, to_si
+
+__all__ = ["EfficiencyReport", "efficiency", "efficiency_options"]
+
+
+@dataclass(frozen=True, eq=False)
+class EfficiencyReport:
+    """η at each requested distance.
+
+    Attributes
+    ----------
+    records : tuple of dict
+        One per distance (the ``--json`` records: ``distance_m``, ``eta``, ``eta_error``,
+        ``eta_closed_form``, ``eta_closed_form_corrected``, ``eta_slepian_bound``, ``plan``,
+        ``parameters``, ``provenance``, ...).
+    options : dict
+        The options passed to :func:`waveoptics.efficiency.transfer_efficiency` (SI).
+    """
+
+    records: tuple
+    options: dict
+
+    def table(self) -> str:
+        """The records as a text table."""
+        return _table(self.records)
+
+    def plot(self, path) -> Path:
+        """η against z and the sail-plane irradiance, saved to ``path`` (PNG)."""
+        from lightsail.figures import plot_efficiency
+
+        return plot_efficiency(self.options, list(self.records), path)
+
+
+def _focus(focus):
+    if isinstance(focus, str) and focus in ("sail", "none", "schedule"):
+        return focus
+    return to_si(focus, "m", "--focus")
+
+
+def efficiency_options(*, aperture_diameter, sail_diameter, wavelength, beam="uniform", truncation=None,
+                       focus="sail", fill=0.9, aperture="circular", inner_diameter=None, method="auto",
+                       n=1024, **segments) -> dict:
+    """Checked keyword arguments of :func:`waveoptics.efficiency.transfer_efficiency` (SI);
+    ``segments`` are the hexagonal options of :func:`efficiency` (segment_size, gap, ...)."""
+    if beam == "gaussian" and truncation is None:
+        raise InputError("--beam gaussian needs --truncation w/a > 0 (e.g. --truncation 0.89)")
+    if truncation is not None and not float(truncation) > 0:
+        raise InputError(f"--truncation must be > 0 (w/a, e.g. 0.89), got {truncation}")
+    kw = dict(wavelength=positive_si(wavelength, "m", "--wavelength"),
+              sail_diameter=positive_si(sail_diameter, "m", "--sail-diameter"),
+              aperture_diameter=positive_si(aperture_diameter, "m", "--aperture-diameter"), beam=beam,
+              truncation=truncation if beam == "gaussian" else None, focus=_focus(focus), aperture=aperture,
+              fill=fill)
+    if aperture == "annular":
+        if inner_diameter is None:
+            raise InputError("--aperture annular needs --inner-diameter (e.g. 1km)")
+        kw["inner_diameter"] = positive_si(inner_diameter, "m", "--inner-diameter")
+    if aperture == "hexagonal":
+        kw.update(_segments(kw["aperture_diameter"], **segments))
+    if method == "2d" or aperture == "hexagonal":
+        if n < 64 or n % 2:
+            raise InputError(f"--n must be an even number >= 64, got {n}")
+        kw.update(method="2d", n=n)
+    elif method == "hankel":
+        kw["method"] = "hankel"
+    return kw
+
+
+def _segments(aperture_diameter, segment_size=None, gap=0.0, obscuration=0.0, piston_rms=0.0, tilt_rms=0.0,
+              seed=0) -> dict:
+    """Hexagonal-segment options, with seeded per-segment errors (one stream each)."""
+    from waveoptics import Grid
+    from waveoptics.apertures import hexagonal_segmented
+
+    if segment_size is None:
+        raise InputError("--aperture hexagonal needs --segment-size (flat-to-flat, e.g. 100m)")
+    size, gap = positive_si(segment_size, "m", "--segment-size"), to_si(gap, "m", "--gap")
+    out = {"segment_size": size, "gap": gap, "obscuration": obscuration}
+    piston_rms, tilt_rms = to_si(piston_rms, "m", "--piston-rms"), to_si(tilt_rms, "rad", "--tilt-rms")
+    if piston_rms or tilt_rms:
+        reach = aperture_diameter + 2 * size
+        k = hexagonal_segmented(Grid((64, 64), reach / 64), diameter=aperture_diameter, segment_size=size,
+                                gap=gap, obscuration=obscuration).n_segments
+        streams = np.random.SeedSequence(seed).spawn(3)
+        piston, tip, tilt = (np.random.default_rng(s).standard_normal(k) for s in streams)
+        out.update(piston=piston * piston_rms, tip=tip * tilt_rms, tilt=tilt * tilt_rms)
+    return out
+
+
+def efficiency(distance, *, progress=None, **options) -> EfficiencyReport:
+    """η(z) at one or more distances by wave optics, beside the closed forms.
+
+    Parameters
+    ----------
+    distance : float, str, Quantity or a sequence of them
+        Distances [m].
+    progress : callable(done, total), optional
+        Called after each distance.
+    **options
+        ``aperture_diameter``, ``sail_diameter``, ``wavelength`` (required; numbers are SI,
+        strings and Quantities carry units), ``beam``, ``truncation``, ``focus`` ("sail",
+        "none", "schedule" or a distance), ``fill``, ``aperture`` ("circular", "annular",
+        "hexagonal"), ``inner_diameter``, ``segment_size``, ``gap``, ``obscuration``,
+        ``piston_rms`` [m], ``tilt_rms`` [rad], ``seed``, ``method`` ("auto", "hankel",
+        "2d"), ``n``: as the options of ``lightsail efficiency``.
+
+    Returns
+    -------
+    EfficiencyReport
+    """
+    from lightsail.meta import provenance
+
+    kw = efficiency_options(**options)
+    many = np.ndim(distance) > 0 and not isinstance(distance, str)
+    zs = [positive_si(z, "m", "--distance") for z in (distance if many else [distance])]
+    records = []
+    for i, z in enumerate(zs):
+        records += _records(kw, [z])
+        if progress is not None:
+            progress(i + 1, len(zs))
+    prov = provenance()
+    for r in records:
+        r["provenance"] = prov
+    return EfficiencyReport(tuple(records), kw)
+
+
+def _records(kw: dict, distances) -> list:
+    """One record per distance: wave optics beside the closed forms and the Slepian bound."""
+    from waveoptics.closed_form import parkin_branch, parkin_efficiency_corrected, parkin_tau
+    from waveoptics.efficiency import transfer_efficiency
+    from waveoptics.prolate import prolate_concentration, slepian_c
+
+    geom = {k: kw[k] for k in ("wavelength", "sail_diameter", "aperture_diameter")}
+    out = []
+    for z in distances:
+        res = transfer_efficiency(z, **kw)
+        rec = res.as_dict()
+        rec.update({"tau": parkin_tau(z, *geom.values()), "closed_form_branch": parkin_branch(z, *geom.values()),
+                    "eta_closed_form_corrected": parkin_efficiency_corrected(z, *geom.values()),
+                    "eta_slepian_bound": prolate_concentration(slepian_c(z, **geom)).eigenvalue,
+                    "plan": res.plan if res.plan is not None else {
+                        "method": res.method, "quadrature_nodes": res.n_nodes,
+                        "residual_chirp_rad": res.residual_chirp,
+                        "error_estimate": "|eta(N) - eta(2N)|, N = 6 Gauss-Legendre nodes per panel (2N reported)"},
+                    "parameters": {k: ("per-segment array, seeded" if isinstance(v, np.ndarray) else v)
+                                   for k, v in kw.items()}})
+        out.append(rec)
+    return out
+
+
+def _table(records) -> str:
+    head = (f"{'z [m]':>11s} {'alpha':>7s} {'eta':>10s} {'±err':>8s} {'closed':>9s} {'corr.':>9s} "
+            f"{'Slepian':>9s} {'T_ap':>7s} {'spill':>9s}")
+    rows = [head]
+    for r in records:
+        rows.append(f"{r['distance_m']:11.4g} {r['alpha']:7.4f} {r['eta']:10.7f} {r['eta_error']:8.1e} "
+                    f"{r['eta_closed_form']:9.6f} {r['eta_closed_form_corrected']:9.6f} "
+                    f"{r['eta_slepian_bound']:9.6f} {r['aperture_transmission']:7.4f} {r['spillover']:9.3e}")
+    rows.append("closed = Parkin as printed (seed eqs. 1-6); corr. = with tau/2 (see validation report); "
+                f"method: {records[0]['method']}")
+    return "\n".join(rows)
