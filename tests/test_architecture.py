@@ -1,10 +1,14 @@
 """Architecture rules, checked on the source (AST), not by convention.
 
-1. Independence: no module of ``waveoptics``, ``atmosphere`` or ``kinematics``
-   imports another of the three, nor ``validation`` (composition lives only in
-   ``validation/``, which may import all three). Plain and ``from`` imports,
-   relative imports that climb out of their package, and ``importlib.import_module``
-   / ``__import__`` calls with a literal name all count.
+1. Independence and direction: no module of ``waveoptics``, ``atmosphere`` or
+   ``kinematics`` imports another of the three, nor ``lightsail`` or ``validation``.
+   Imports run one way, physics -> ``lightsail`` (the composition and the application)
+   -> ``validation`` (quality assurance): ``lightsail`` never imports ``validation``
+   except where :data:`_LIGHTSAIL_MAY_IMPORT_VALIDATION` says so (inside a function,
+   with the reason), and ``validation`` never imports ``lightsail.cli`` nor the command
+   modules except where :data:`_VALIDATION_MAY_IMPORT_COMMANDS` says so. Plain and
+   ``from`` imports, relative imports that climb out of their package, and
+   ``importlib.import_module`` / ``__import__`` calls with a literal name all count.
 2. matplotlib: inside the three physics packages, matplotlib may be imported at
    module level only by modules whose file name contains ``plot`` or ``report``;
    any other module may import it only inside a function body (so the numerical
@@ -32,7 +36,20 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PHYSICS = ("waveoptics", "atmosphere", "kinematics")
-FORBIDDEN_FOR_PHYSICS = set(PHYSICS) | {"validation"}
+FORBIDDEN_FOR_PHYSICS = set(PHYSICS) | {"lightsail", "validation"}
+
+# module (path) -> reason; lightsail modules that may import validation, only inside a function.
+_LIGHTSAIL_MAY_IMPORT_VALIDATION = {
+    "lightsail/commands/validate.py": "`lightsail validate` is the command that runs the validation cases and "
+                                      "writes the report; it imports validation lazily inside run(), so the "
+                                      "library and every other command never load the QA package",
+}
+# module (path) -> reason; validation modules that may import the command layer (never lightsail.cli).
+_VALIDATION_MAY_IMPORT_COMMANDS = {
+    "validation/__main__.py": "`python -m validation` is `lightsail validate`: it reuses that command module "
+                              "and the shared parser/error handling of lightsail.commands so the two entry "
+                              "points keep the same options, exit codes and messages",
+}
 
 # name -> reason; a mutable module-level container that is a cache, not configuration.
 _ALLOWED_CACHES = {
@@ -95,6 +112,57 @@ def test_physics_packages_do_not_import_each_other(path):
     assert not bad, f"{path.relative_to(ROOT)} imports across packages: {bad}"
 
 
+def _lightsail_modules() -> list:
+    return _modules("lightsail")
+
+
+def _validation_modules() -> list:
+    return _modules("validation")
+
+
+def _rel(path: Path) -> str:
+    return path.relative_to(ROOT).as_posix()
+
+
+def _function_level_names(tree: ast.AST, path: Path) -> set:
+    """Dotted names imported inside function bodies (not at module or class level)."""
+    top = {id(n) for n in _module_level_imports(tree)}
+    inner = ast.Module(body=[n for n in ast.walk(tree) if isinstance(n, (ast.Import, ast.ImportFrom))
+                             and id(n) not in top], type_ignores=[])
+    return {name for _, name in _imported_names(inner, path)}
+
+
+@pytest.mark.parametrize("path", _lightsail_modules(), ids=_ids(_lightsail_modules()))
+def test_lightsail_does_not_import_validation(path):
+    """physics -> lightsail -> validation: the application never needs the QA package,
+    except the allow-listed command, and that only inside a function."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    names = [(line, n) for line, n in _imported_names(tree, path) if n.split(".")[0] == "validation"
+             or n.startswith("<")]
+    if _rel(path) in _LIGHTSAIL_MAY_IMPORT_VALIDATION:
+        lazy = _function_level_names(tree, path)
+        names = [(line, n) for line, n in names if n not in lazy]
+    assert not names, f"{_rel(path)} imports validation: {names}"
+
+
+@pytest.mark.parametrize("path", _validation_modules(), ids=_ids(_validation_modules()))
+def test_validation_uses_the_library_not_the_cli(path):
+    """validation imports the lightsail library; never lightsail.cli, and the command
+    modules only where allow-listed."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    names = [n for _, n in _imported_names(tree, path)]
+    assert not [n for n in names if n == "lightsail.cli" or n.startswith("lightsail.cli.")], _rel(path)
+    commands = [n for n in names if n == "lightsail.commands" or n.startswith("lightsail.commands.")]
+    if _rel(path) not in _VALIDATION_MAY_IMPORT_COMMANDS:
+        assert not commands, f"{_rel(path)} imports CLI command modules {commands}; use the library API"
+
+
+def test_allow_lists_name_existing_modules():
+    """An exception for a module that no longer exists is stale and must go."""
+    for rel in [*_LIGHTSAIL_MAY_IMPORT_VALIDATION, *_VALIDATION_MAY_IMPORT_COMMANDS]:
+        assert (ROOT / rel).is_file(), rel
+
+
 def _module_level_imports(tree: ast.AST) -> list:
     """Import nodes not nested in a function body (module or class level)."""
     out, stack = [], [(tree, False)]
@@ -124,12 +192,14 @@ def test_matplotlib_only_in_plot_modules_or_inside_functions(path):
                      "import it inside the plotting function or move it to a *plot* module")
 
 
-def test_importing_physics_packages_does_not_load_matplotlib():
-    code = ("import sys, " + ", ".join(PHYSICS) + "; "
+@pytest.mark.parametrize("packages", [PHYSICS, ("lightsail",)], ids=["physics", "lightsail"])
+def test_importing_packages_does_not_load_matplotlib(packages):
+    """The physics packages and the lightsail library import matplotlib only to plot."""
+    code = ("import sys, " + ", ".join(packages) + "; "
             "print(sorted(m for m in sys.modules if m.split('.')[0] == 'matplotlib'))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "[]", f"importing {PHYSICS} loaded {out.stdout.strip()}"
+    assert out.stdout.strip() == "[]", f"importing {packages} loaded {out.stdout.strip()}"
 
 
 def test_rules_catch_violations():
@@ -143,6 +213,8 @@ def test_rules_catch_violations():
     assert "atmosphere.screens" in names and "kinematics.rhs" in names
     assert any(n.startswith("<") for n in names)
     assert [n.lineno for n in _module_level_imports(tree) if _imports_matplotlib(n)] == [5]
+    lazy = ast.parse("import lightsail\ndef run():\n    from validation.runner import run_cases\n")
+    assert _function_level_names(lazy, ROOT / "lightsail" / "fake.py") == {"validation.runner"}
     assert _fft_violations(ast.parse("X = {}\n_plan_cache = {}\nimport os\nY = os.environ['A']\n"
                                      "def g():\n    global X\n")) == [
         "line 1: mutable module-level X", "line 4: module-level call/environment read",
