@@ -16,6 +16,11 @@ Selection is scoped, like ``scipy.fft.set_backend``::
     with use_backend("scipy"):
         out = angular_spectrum(field, z)
 
+Wisdom is kept as FFTW's own text in a JSON file with a SHA-256 checksum
+(:func:`wisdom_path`), checked (checksum, structure, FFTW's text format and field widths,
+this library's header) before FFTW sees it; a file that fails is ignored with one warning
+and rewritten. Writes are atomic (temporary file + ``os.replace``).
+
 Nothing happens at import: the default backend is created on first use. The only state
 is caches (FFTW plans, wisdom, recycled buffers), never configuration.
 
@@ -28,9 +33,13 @@ not pay for fresh zeroed pages (measured: a 2048² complex128 step drops from ~1
 
 import contextlib
 import contextvars
+import hashlib
+import json
 import os
-import pickle
+import re
+import tempfile
 import threading
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -50,9 +59,115 @@ def _cpu_count() -> int:
 
 
 def wisdom_path() -> Path:
-    """Where FFTW wisdom is kept: ``$XDG_CACHE_HOME/lightsail-optics/fftw-wisdom.pickle``."""
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "lightsail-optics" / "fftw-wisdom.pickle"
+    """Where FFTW wisdom is kept, read from the environment at each call.
+
+    ``$LIGHTSAIL_CACHE_DIR/fftw-wisdom.json`` when that variable is set (tests point it
+    at a temporary directory), else ``$XDG_CACHE_HOME/lightsail-optics/fftw-wisdom.json``,
+    else ``~/.cache/lightsail-optics/fftw-wisdom.json``.
+    """
+    base = os.environ.get("LIGHTSAIL_CACHE_DIR")
+    if not base:
+        xdg = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+        base = os.path.join(xdg, "lightsail-optics")
+    return Path(base) / "fftw-wisdom.json"
+
+
+# Wisdom file: JSON {"format", "version", "wisdom": {precision: FFTW's own text}, "sha256"}.
+# Never pickle (a crafted cache file would run code). FFTW itself aborts the process
+# (CK assertion in kernel/planner.c imprt) when a flag field of an entry overflows its
+# bit field, so every text is checked against FFTW's export format, field widths included,
+# and its header against this library's, before pyfftw.import_wisdom sees it.
+_WISDOM_FORMAT = "lightsail-optics fftw wisdom"
+_WISDOM_VERSION = 1
+_WISDOM_KEYS = ("double", "single", "long double")  # the order of pyfftw.export_wisdom()
+_WISDOM_MAX_BYTES = 64 << 20
+# "  (solver reg_id #x<l> #x<u> #x<timelimit> #x<md5> x4)": l, u are 20-bit fields.
+_WISDOM_ENTRY = (r"  \([A-Za-z0-9_]{1,63} [0-9]{1,5} #x[0-9a-f]{1,5} #x[0-9a-f]{1,5} #x([0-9a-f]{1,3})"
+                 r"(?: #x[0-9a-f]{1,8}){4}\)\n")
+_WISDOM_HEADER = r"\(fftw-[0-9][0-9a-z.-]* fftw[fl]?_wisdom(?: #x[0-9a-f]{1,8}){4}\n"
+
+
+class _WisdomError(ValueError):
+    """A wisdom file that is not valid wisdom for this FFTW (the reason is the message)."""
+
+
+def _checksum(wisdom: dict) -> str:
+    return hashlib.sha256(json.dumps(wisdom, sort_keys=True, separators=(",", ":")).encode("ascii")).hexdigest()
+
+
+def _wisdom_document(texts) -> str:
+    """The file text for wisdom ``texts`` (pyfftw.export_wisdom(): bytes per precision)."""
+    wisdom = {k: t.decode("ascii") for k, t in zip(_WISDOM_KEYS, texts, strict=True)}
+    doc = {"format": _WISDOM_FORMAT, "version": _WISDOM_VERSION, "wisdom": wisdom, "sha256": _checksum(wisdom)}
+    return json.dumps(doc, indent=1) + "\n"
+
+
+def _headers(texts) -> list:
+    """First line (with its newline) of each wisdom text: FFTW's version, precision and
+    solver-configuration hash, which wisdom must match to be importable."""
+    return [t.decode("ascii").partition("\n")[0] + "\n" for t in texts]
+
+
+def _check_fftw_text(text: str, header: str) -> None:
+    """Raise _WisdomError unless ``text`` is FFTW export text that starts with ``header``
+    and whose fields all fit FFTW's bit fields."""
+    if not text.startswith(header) or not re.fullmatch(_WISDOM_HEADER, header):
+        raise _WisdomError(f"header {text.partition(chr(10))[0][:80]!r} is not this FFTW's {header.strip()!r}")
+    entries, closed = text[len(header):-2], text.endswith(")\n")
+    if not closed or not re.fullmatch(f"(?:{_WISDOM_ENTRY})*", entries):
+        raise _WisdomError("the FFTW text does not have FFTW's wisdom format")
+    if any(int(t, 16) >= 1 << 9 for t in re.findall(_WISDOM_ENTRY, entries)):
+        raise _WisdomError("an FFTW time-limit field is out of range")
+
+
+def _parse_wisdom(raw: bytes, headers) -> tuple:
+    """Wisdom texts (bytes per precision) from file contents ``raw``, checked against this
+    FFTW's ``headers`` (first line of each export); raises _WisdomError."""
+    try:
+        doc = json.loads(raw.decode("ascii"))
+    except (UnicodeDecodeError, ValueError) as e:
+        raise _WisdomError("empty file" if not raw else f"not a JSON text ({type(e).__name__})") from e
+    if not (isinstance(doc, dict) and doc.get("format") == _WISDOM_FORMAT and doc.get("version") == _WISDOM_VERSION
+            and isinstance(doc.get("wisdom"), dict) and isinstance(doc.get("sha256"), str)):
+        raise _WisdomError("not a lightsail-optics wisdom file (format/version/fields)")
+    wisdom = doc["wisdom"]
+    if sorted(wisdom) != sorted(_WISDOM_KEYS) or not all(isinstance(v, str) for v in wisdom.values()):
+        raise _WisdomError(f"wisdom must hold one text for each of {_WISDOM_KEYS}")
+    if _checksum(wisdom) != doc["sha256"]:
+        raise _WisdomError("SHA-256 checksum mismatch")
+    for key, header in zip(_WISDOM_KEYS, headers, strict=True):
+        _check_fftw_text(wisdom[key], header)
+    return tuple(wisdom[k].encode("ascii") for k in _WISDOM_KEYS)
+
+
+def _read_wisdom(path: Path, headers) -> tuple | None:
+    """Checked wisdom texts from ``path``; None when there is no file; raises _WisdomError."""
+    try:
+        if path.stat().st_size > _WISDOM_MAX_BYTES:
+            raise _WisdomError(f"larger than {_WISDOM_MAX_BYTES} bytes")
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        return None
+    except OSError as e:
+        raise _WisdomError(f"cannot be read ({type(e).__name__}: {e.strerror})") from e
+    return _parse_wisdom(raw, headers)
+
+
+def _write_wisdom(path: Path, texts) -> None:
+    """Write wisdom atomically: a unique temporary file in the same folder, then
+    os.replace, so concurrent writers and readers only ever see a whole file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="ascii") as f:
+            f.write(_wisdom_document(texts))
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
 
 
 class _BufferPool:
@@ -241,21 +356,24 @@ class FFTWBackend:
         return self._in_place(a, "FFTW_BACKWARD")
 
     def _load_wisdom(self) -> None:
+        """Import the persisted wisdom; a file that fails any check is ignored with one
+        warning (it is rewritten after the next new plan)."""
         path = wisdom_path()
         try:
-            self._pyfftw.import_wisdom(pickle.loads(path.read_bytes()))
-        except (OSError, pickle.UnpicklingError, EOFError, TypeError, ValueError):
-            pass  # no or unreadable wisdom: plan afresh
+            texts = _read_wisdom(path, _headers(self._pyfftw.export_wisdom()))
+            if texts is not None and not all(self._pyfftw.import_wisdom(texts)):
+                raise _WisdomError("FFTW rejected it (another FFTW build or unknown solvers)")
+        except _WisdomError as e:
+            warnings.warn(f"ignoring the FFTW wisdom file {path}: {e}; it will be rebuilt", stacklevel=2)
 
     def _save_wisdom(self) -> None:
-        path = wisdom_path()
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_suffix(f".{os.getpid()}.tmp")
-            tmp.write_bytes(pickle.dumps(self._pyfftw.export_wisdom()))
-            os.replace(tmp, path)
-        except OSError:
-            pass  # a read-only cache only costs planning time
+        texts = self._pyfftw.export_wisdom()
+        try:  # write only what _load_wisdom accepts (an unknown FFTW text format is not kept)
+            for text, header in zip(texts, _headers(texts)):
+                _check_fftw_text(text.decode("ascii"), header)
+            _write_wisdom(wisdom_path(), texts)
+        except (_WisdomError, UnicodeDecodeError, OSError):
+            pass  # no or a read-only cache only costs planning time
 
     def describe(self) -> str:
         v = getattr(self._pyfftw, "__version__", "?")

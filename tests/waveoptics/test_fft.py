@@ -1,5 +1,14 @@
 """The FFT backend module: agreement, scoping, caching, wisdom."""
 
+import ast
+import json
+import os
+import pickle
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -34,12 +43,269 @@ def test_backend_selection_is_scoped_and_restored():
 
 
 def test_wisdom_is_persisted_in_the_user_cache(tmp_path, monkeypatch):
+    """Without LIGHTSAIL_CACHE_DIR the file lives under $XDG_CACHE_HOME/lightsail-optics."""
+    monkeypatch.delenv("LIGHTSAIL_CACHE_DIR")
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
     be = FFTWBackend(effort="FFTW_ESTIMATE")
     buf = be.empty((32, 32), np.complex128)
     buf[...] = 1
     be.fft2(buf)
-    assert (tmp_path / "lightsail-optics" / "fftw-wisdom.pickle").stat().st_size > 0
+    path = tmp_path / "lightsail-optics" / "fftw-wisdom.json"
+    assert _fft.wisdom_path() == path
+    assert _fft._read_wisdom(path, _headers()) is not None
+
+
+def test_cache_dir_variable_is_read_at_call_time(tmp_path, monkeypatch):
+    monkeypatch.setenv("LIGHTSAIL_CACHE_DIR", str(tmp_path))
+    assert _fft.wisdom_path() == tmp_path / "fftw-wisdom.json"
+
+
+def test_test_session_never_uses_the_users_cache():
+    """tests/conftest.py points the cache at a temporary directory for the session."""
+    home_cache = Path(os.path.expanduser("~")) / ".cache"
+    assert os.environ.get("LIGHTSAIL_CACHE_DIR")
+    assert home_cache not in _fft.wisdom_path().parents
+
+
+# --- the wisdom file: never unpickled, checked before FFTW sees it --------------------
+
+ROOT = Path(__file__).resolve().parents[2]
+
+# Creates backends twice in a fresh process (FFTW can abort the process on bad wisdom, so
+# pytest must not be that process); prints warnings per creation and the FFT's error.
+_PROBE = """
+import json, warnings
+import numpy as np
+from waveoptics._fft import FFTWBackend
+a = np.random.default_rng(20261217).standard_normal((16, 32)).view(np.complex128)
+ref = np.fft.fft2(a)
+counts, messages, errors = [], [], []
+for _ in range(2):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        be = FFTWBackend(effort="FFTW_ESTIMATE", threads=1)
+        buf = be.empty(a.shape, a.dtype)
+        buf[...] = a
+        out = be.fft2(buf)
+    counts.append(len(caught))
+    messages += [str(w.message) for w in caught]
+    errors.append(float(np.abs(out - ref).max() / np.abs(ref).max()))
+print(json.dumps({"warnings": counts, "messages": messages, "errors": errors}))
+"""
+
+
+def _run(code: str, cache: Path, *args) -> subprocess.CompletedProcess:
+    env = dict(os.environ, LIGHTSAIL_CACHE_DIR=str(cache))
+    return subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, cwd=ROOT,
+                          env=env, timeout=120)
+
+
+def _headers() -> list:
+    import pyfftw
+
+    return _fft._headers(pyfftw.export_wisdom())
+
+
+def _valid_texts() -> tuple:
+    """This FFTW's wisdom, with at least one entry per precision in use."""
+    import pyfftw
+
+    for dtype in (np.complex128, np.complex64):
+        a = pyfftw.empty_aligned((8, 8), dtype=dtype)
+        pyfftw.FFTW(a, a, axes=(-2, -1), flags=("FFTW_ESTIMATE", "FFTW_DESTROY_INPUT"), threads=1)
+    return pyfftw.export_wisdom()
+
+
+def _with_double(texts, double: str) -> str:
+    """A correctly checksummed file whose double-precision text is ``double``."""
+    return _fft._wisdom_document((double.encode("ascii"),) + tuple(texts[1:]))
+
+
+def _edit_first_entry(text: str, field: int, value: str) -> str:
+    """``text`` with field ``field`` of its first entry line replaced by ``value``."""
+    entry = text.split("\n")[1]
+    fields = entry.split(" ")
+    fields[field + 2] = value  # the line starts with two spaces
+    return text.replace(entry, " ".join(fields), 1)
+
+
+def _first_entry_field(text: str, field: int) -> str:
+    return text.split("\n")[1].split(" ")[field + 2]
+
+
+class _Exploit:
+    """Unpickling this creates ``marker`` (stands for arbitrary code)."""
+
+    def __init__(self, marker: str):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (open, (self.marker, "w"))
+
+
+def _crafted_pickle(marker: Path) -> bytes:
+    return pickle.dumps(_Exploit(str(marker)))
+
+
+def _corrupt(case: str, path: Path, rng) -> None:
+    """Put the ``case`` corruption of a wisdom file at ``path``."""
+    texts = _valid_texts()
+    doc, double = _fft._wisdom_document(texts), texts[0].decode("ascii")
+    header = double.partition("\n")[0]
+    if case == "directory":
+        path.mkdir(parents=True)
+        return
+    data = {
+        "pickle": lambda: _crafted_pickle(path.parent / "exploited"),
+        "truncated": lambda: doc[: len(doc) // 2].encode(),
+        "bit_flip": lambda: _flip_in_payload(doc),
+        "wrong_checksum": lambda: json.dumps(dict(json.loads(doc), sha256="0" * 64)).encode(),
+        "empty": lambda: b"",
+        "random_bytes": lambda: rng.bytes(4096),
+        # l field one hex digit wider than FFTW's 20-bit field: FFTW itself aborts on it
+        "flag_overflow": lambda: _with_double(texts, _overflowed(double)).encode(),
+        "unknown_solver": lambda: _with_double(texts, _edit_first_entry(double, 0, "(fftw_codelet_nonexistent")
+                                               ).encode(),
+        "foreign_header": lambda: _with_double(texts, double.replace(header, header[:-1] + "0f"[header[-1] == "0"], 1)
+                                               ).encode(),
+        "not_json_object": lambda: b"[1, 2, 3]",
+    }[case]()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_bytes(data)
+
+
+def _overflowed(double: str) -> str:
+    return _edit_first_entry(double, 2, _first_entry_field(double, 2) + "0")
+
+
+def _flip_in_payload(doc: str) -> bytes:
+    """One bit flipped inside the double-precision FFTW text of a valid file."""
+    raw = bytearray(doc.encode())
+    i = doc.index("fftw_wisdom #x") + len("fftw_wisdom #x")
+    raw[i] ^= 0x01
+    return bytes(raw)
+
+
+# case -> the check that must reject it (part of the warning)
+CORRUPTIONS = {"pickle": "not a JSON text", "truncated": "not a JSON text", "bit_flip": "checksum",
+               "wrong_checksum": "checksum", "empty": "empty file", "directory": "cannot be read",
+               "random_bytes": "not a JSON text", "flag_overflow": "wisdom format",
+               "unknown_solver": "FFTW rejected it", "foreign_header": "is not this FFTW's",
+               "not_json_object": "not a lightsail-optics wisdom file"}
+
+
+@pytest.mark.parametrize("case", CORRUPTIONS)
+def test_corrupt_wisdom_warns_once_and_is_rebuilt(case, tmp_path, rng):
+    """Every corruption: no abort (returncode 0), exactly one warning naming the file
+    and that it will be rebuilt, a correct FFT (vs numpy.fft), and a valid file after
+    the run (then no warning) — except a directory, which cannot be replaced."""
+    path = tmp_path / "fftw-wisdom.json"
+    _corrupt(case, path, rng)
+    out = _run(_PROBE, tmp_path)
+    assert out.returncode == 0, out.stderr
+    res = json.loads(out.stdout)
+    assert res["warnings"] == ([1, 1] if case == "directory" else [1, 0]), res["messages"]
+    assert str(path) in res["messages"][0] and "rebuilt" in res["messages"][0]
+    assert CORRUPTIONS[case] in res["messages"][0]
+    assert max(res["errors"]) < 1e-12
+    if case != "directory":
+        assert _fft._read_wisdom(path, _headers()) is not None
+    assert not (tmp_path / "exploited").exists()
+    assert not list(tmp_path.glob(".fftw-wisdom.json.*.tmp"))
+
+
+def test_flag_overflow_case_really_aborts_fftw_unchecked(tmp_path):
+    """The malformed payload above is one FFTW cannot survive (kernel/planner.c CK
+    assertion): proof that the format check, not luck, keeps the process alive."""
+    bad = _overflowed(_valid_texts()[0].decode("ascii"))
+    code = ("import sys, pyfftw; t = sys.argv[1].encode(); print(pyfftw.import_wisdom((t, b'', b'')))")
+    out = _run(code, tmp_path, bad)
+    assert out.returncode != 0 and "assertion failed" in out.stderr
+
+
+def test_crafted_pickle_is_never_executed(tmp_path):
+    """A pickle that runs code when loaded, at the new and the old (pickle) file name,
+    is not executed; the control shows the payload is live."""
+    control = tmp_path / "control"
+    pickle.loads(_crafted_pickle(control)).close()
+    assert control.exists()
+    marker = tmp_path / "exploited"
+    for name in ("fftw-wisdom.json", "fftw-wisdom.pickle"):
+        (tmp_path / name).write_bytes(_crafted_pickle(marker))
+    out = _run(_PROBE, tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["warnings"] == [1, 0]
+    assert not marker.exists()
+
+
+def test_fft_module_never_imports_pickle():
+    tree = ast.parse(Path(_fft.__file__).read_text(encoding="utf-8"))
+    names = [a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names]
+    names += [n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)]
+    assert not any(n and n.split(".")[0] in ("pickle", "dill", "shelve", "marshal") for n in names)
+
+
+_ROUND_TRIP = """
+import sys, warnings
+import numpy as np, pyfftw
+warnings.simplefilter("error")
+from waveoptics._fft import FFTWBackend
+be = FFTWBackend(effort="FFTW_MEASURE", threads=1)
+a = be.empty((24, 40), np.complex128)
+flags = ("FFTW_MEASURE", "FFTW_DESTROY_INPUT", "FFTW_WISDOM_ONLY")
+if sys.argv[1] == "write":
+    a[...] = 1
+    be.fft2(a)
+else:
+    pyfftw.FFTW(a, a, axes=(-2, -1), flags=flags, threads=1)  # RuntimeError without wisdom
+    try:
+        b = be.empty((24, 44), np.complex128)
+        pyfftw.FFTW(b, b, axes=(-2, -1), flags=flags, threads=1)
+        raise SystemExit("FFTW_WISDOM_ONLY planned a shape never learned")
+    except RuntimeError:
+        pass
+"""
+
+
+def test_saved_wisdom_round_trips_to_a_new_process(tmp_path):
+    """Wisdom learned (FFTW_MEASURE) in one process plans WISDOM_ONLY in the next."""
+    for step in ("write", "read"):
+        out = _run(_ROUND_TRIP, tmp_path, step)
+        assert out.returncode == 0, (step, out.stderr)
+
+
+def test_wisdom_file_round_trips_exactly(tmp_path):
+    texts = _valid_texts()
+    path = tmp_path / "sub" / "fftw-wisdom.json"
+    _fft._write_wisdom(path, texts)
+    assert _fft._read_wisdom(path, _headers()) == tuple(texts)
+    assert _fft._read_wisdom(tmp_path / "missing.json", _headers()) is None
+
+
+def test_concurrent_writers_never_expose_a_partial_file(tmp_path):
+    """Atomic replace with unique temporary names: readers see no file or a valid one."""
+    texts, headers = _valid_texts(), _headers()
+    path = tmp_path / "fftw-wisdom.json"
+    errors = []
+
+    def write():
+        for _ in range(20):
+            _fft._write_wisdom(path, texts)
+
+    def read():
+        for _ in range(200):
+            try:
+                _fft._read_wisdom(path, headers)
+            except _fft._WisdomError as e:
+                errors.append(e)
+
+    threads = [threading.Thread(target=f) for f in (write, write, write, read)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors
+    assert [p.name for p in tmp_path.iterdir()] == ["fftw-wisdom.json"]
 
 
 def test_transfer_functions_are_cached_not_rebuilt(monkeypatch):
