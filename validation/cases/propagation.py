@@ -114,22 +114,51 @@ def _on_axis(result: CaseResult):
                                          why="midpoint-rule error O((dx/a)² N_F) of the sampled disk, a/dx = 200"))
 
 
+def _square_or_refusal(n: int, z: float):
+    """(method, error) of the planner's square aperture, or ("refused", nan)."""
+    from waveoptics import SamplingError
+
+    try:
+        return square_aperture_error(n, z)
+    except SamplingError:
+        return "refused", math.nan
+
+
+def _rim_waves_out_of_reach(n: int, z: float, wavelength: float = 1e-6) -> bool:
+    """Independent of the planner: for the square of :func:`square_aperture_error`, no
+    method can carry the rim waves — dx > λz/(D1 + D2) (Schmidt 2010 §9.1 constraint 1)
+    and the window exceeds the alias-free period, r/(λz) + W/(2λz) > 1/(2dx)."""
+    dx = 1e-3 * 256 / n
+    half = (n // 8 + 0.5) * dx
+    d1 = 2 * (math.sqrt(2) * half + dx)  # corner radius plus the support's one-pixel margin
+    window = 4 * half + 2 * wavelength * z / half
+    near = dx > wavelength * z / (d1 + window)
+    far = (d1 / 2 + window / 2) / (wavelength * z) > 0.5 / dx
+    return near and far
+
+
 def _rectangle(result: CaseResult, out_dir, quick: bool):
     zs = np.geomspace(2.0, 2000.0, 7 if quick else 13)
-    data = {n: [square_aperture_error(n, z) for z in zs] for n in ((128, 256) if quick else (128, 256, 512))}
+    data = {n: [_square_or_refusal(n, z) for z in zs] for n in ((128, 256) if quick else (128, 256, 512))}
     for i, z in enumerate(zs):
         kind, err = data[256][i]
-        bound = 0.12 if kind == "angular-spectrum" else 0.1
-        result.checks.append(check_bound(f"square aperture vs Fresnel integrals, z = {z:.3g} m ({kind}, N=256)", err,
-                                         bound, source="Goodman §4.5.1, Fresnel integrals",
-                                         why="hard edge: band-limited model misses ∝ dx/W of the spectrum "
-                                             "(L2 ∝ N^-1/2) near field; midpoint rule O(dx²) far field"))
+        expect = _rim_waves_out_of_reach(256, z)
+        result.checks.append(check_close(f"square aperture, z = {z:.3g} m (N=256): refused exactly when no "
+                                         "method carries the rim waves", float(kind == "refused"), float(expect), 0.0,
+                                         source="Schmidt 2010 §9.1 constraint 1; alias-free period λz/dx",
+                                         why="the decision is computed independently from the geometry"))
+        if kind != "refused":
+            bound = (2.0e-2 if z >= 600 else 4.5e-2) * (128 / 256) ** 2
+            result.checks.append(check_bound(f"square aperture vs Fresnel integrals, z = {z:.3g} m ({kind}, N=256)",
+                                             err, bound, source="Goodman §4.5.1, Fresnel integrals",
+                                             why="midpoint rule over the exact box, O(dx²): measured 3.3e-3 at "
+                                                 "632 m, bound 1.5-2x the measured error"))
     path = out_dir / "rectangle.png"
     _plot_rectangle(path, zs, data)
     result.figures.append(Figure(str(path), "Square aperture (W = 64 px at N = 256): relative L2 error against "
                                  "the Fresnel-integral solution vs distance; markers show the method the planner "
-                                 "chose. Look at the switch from angular spectrum (slow N^-1/2 convergence of a "
-                                 "hard edge) to the far-field methods (second order)."))
+                                 "chose. Nearer than a few hundred metres the rim waves reaching the window lie "
+                                 "beyond the grid's band and the planner refuses (no marker)."))
     return data, zs
 
 
@@ -184,18 +213,13 @@ def _convergence(result: CaseResult, out_dir, rect, zs):
     result.checks.append(check_close("Airy EE convergence order in N", order, 2.0, 0.3,
                                      source="area-weighted (box-filtered) edge: second order",
                                      why="fit over N = 64–256; ±0.3 covers the pre-asymptotic range"))
-    far = [i for i, (kind, _) in enumerate(rect[128]) if kind != "angular-spectrum" and rect[256][i][0] == kind]
-    near = [i for i, (kind, _) in enumerate(rect[128]) if kind == "angular-spectrum" == rect[256][i][0]]
+    far = [i for i, (kind, _) in enumerate(rect[128]) if kind not in ("angular-spectrum", "refused")
+           and rect[256][i][0] == kind]
     if far:
         i = far[-1]
         o = math.log2(rect[128][i][1] / rect[256][i][1])
         result.checks.append(check_close(f"square aperture far-field convergence order (z = {zs[i]:.3g} m)", o, 2.0,
                                          0.5, source="midpoint rule over the exact box", why="two-point estimate"))
-    if near:
-        i = near[0]
-        o = math.log2(rect[128][i][1] / rect[256][i][1])
-        result.checks.append(check_close(f"square aperture near-field convergence order (z = {zs[i]:.3g} m)", o, 0.5,
-                                         0.3, source="1/f edge spectrum: missing energy ∝ dx", why="two-point estimate"))
     path = out_dir / "convergence.png"
     _plot_convergence(path, ns, errs)
     result.figures.append(Figure(str(path), "Encircled-energy error at ρ = 3.66 λz/D against N (log-log) with "
