@@ -105,22 +105,31 @@ def _segments(aperture_diameter, segment_size=None, gap=0.0, obscuration=0.0, pi
     return out
 
 
-def efficiency(distance, *, progress=None, **options) -> EfficiencyReport:
+def efficiency(distance, *, aperture_diameter, sail_diameter, wavelength, beam: str = "uniform", truncation=None,
+               focus="sail", fill: float = 0.9, aperture: str = "circular", inner_diameter=None, segment_size=None,
+               gap=0.0, obscuration: float = 0.0, piston_rms=0.0, tilt_rms=0.0, seed: int = 0,
+               method: str = "auto", n: int = 1024, progress=None) -> EfficiencyReport:
     """η(z) at one or more distances by wave optics, beside the closed forms.
 
     Parameters
     ----------
     distance : float, str, Quantity or a sequence of them
         Distances [m].
+    aperture_diameter, sail_diameter, wavelength : float, str or Quantity
+        D_b [m], D_s [m], λ [m] (numbers are SI; strings and Quantities carry units).
+    beam : str
+        ``"uniform"`` or ``"gaussian"`` (with ``truncation`` = w/a > 0).
+    focus : str, float or Quantity
+        ``"sail"``, ``"none"``, ``"schedule"`` (seed §3.2, filling ``fill`` of the sail
+        radius) or a focus distance [m].
+    aperture : str
+        ``"circular"``, ``"annular"`` (with ``inner_diameter`` [m]) or ``"hexagonal"``
+        (``segment_size``, ``gap`` [m], ``obscuration`` [fraction of D_b], seeded
+        per-segment ``piston_rms`` [m] and ``tilt_rms`` [rad] with ``seed``).
+    method : str
+        ``"auto"``, ``"hankel"`` or ``"2d"`` (2-D engine on an ``n``² grid).
     progress : callable(done, total), optional
         Called after each distance.
-    **options
-        ``aperture_diameter``, ``sail_diameter``, ``wavelength`` (required; numbers are SI,
-        strings and Quantities carry units), ``beam``, ``truncation``, ``focus`` ("sail",
-        "none", "schedule" or a distance), ``fill``, ``aperture`` ("circular", "annular",
-        "hexagonal"), ``inner_diameter``, ``segment_size``, ``gap``, ``obscuration``,
-        ``piston_rms`` [m], ``tilt_rms`` [rad], ``seed``, ``method`` ("auto", "hankel",
-        "2d"), ``n``: as the options of ``lightsail efficiency``.
 
     Returns
     -------
@@ -128,7 +137,10 @@ def efficiency(distance, *, progress=None, **options) -> EfficiencyReport:
     """
     from lightsail.meta import provenance
 
-    kw = efficiency_options(**options)
+    kw = efficiency_options(aperture_diameter=aperture_diameter, sail_diameter=sail_diameter, wavelength=wavelength,
+                            beam=beam, truncation=truncation, focus=focus, fill=fill, aperture=aperture,
+                            inner_diameter=inner_diameter, method=method, n=n, segment_size=segment_size, gap=gap,
+                            obscuration=obscuration, piston_rms=piston_rms, tilt_rms=tilt_rms, seed=seed)
     many = np.ndim(distance) > 0 and not isinstance(distance, str)
     zs = [positive_si(z, "m", "--distance") for z in (distance if many else [distance])]
     records = []

@@ -121,7 +121,10 @@ class ReturnLightResult:
         folder ``folder`` (:func:`update_launch_folder`); returns the written paths."""
         if self.launch_table is None:
             raise InputError("this return-light result has no launch to write into; use lightsail.return_light()")
-        return update_launch_folder(folder, self.launch_table, self.launch_summary or {}, self, plot=plot)
+        summary = dict(self.launch_summary or {})
+        if "out_dir" in summary and summary["out_dir"] is None:  # from a LaunchResult not written yet
+            summary["out_dir"] = str(Path(folder))
+        return update_launch_folder(folder, self.launch_table, summary, self, plot=plot)
 
 
 # ----------------------------------------------------------------------------- input
