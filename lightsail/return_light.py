@@ -99,9 +99,9 @@ class ReturnOptions:
     def __post_init__(self):
         for key in ("separation", "subaperture"):
             if not (math.isfinite(getattr(self, key)) and getattr(self, key) > 0):
-                raise ValueError(f"{key} must be > 0, got {getattr(self, key)!r}")
+                raise InputError(f"{key} must be > 0, got {getattr(self, key)!r}")
         if self.n_nodes < 2:
-            raise ValueError(f"n_nodes must be >= 2 wave-optics distances, got {self.n_nodes}")
+            raise InputError(f"n_nodes must be >= 2 wave-optics distances, got {self.n_nodes}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -252,7 +252,7 @@ def _nodes(table, scenario, options, sail, progress) -> tuple:
                     progress(count[0], max(count))
 
     if not r.max() > r.min():
-        raise ValueError("the launch's distance r does not change: nothing to interpolate (rerun `lightsail launch`)")
+        raise InputError("the launch's distance r does not change: nothing to interpolate (rerun `lightsail launch`)")
     zs = [float(z) for z in np.geomspace(r.min(), r.max(), options.n_nodes)]
     while True:
         mids = [math.sqrt(a * b) for a, b in zip(zs[:-1], zs[1:])]

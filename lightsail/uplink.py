@@ -45,6 +45,9 @@ from dataclasses import dataclass, field as dc_field
 import astropy.units as u
 import numpy as np
 
+from lightsail.errors import InputError
+from lightsail.units import positive_si, to_si
+
 __all__ = [
     "UplinkLayer",
     "UplinkResult",
@@ -65,22 +68,6 @@ __all__ = [
     "AtmosphericEta",
     "atmospheric_eta_a",
 ]
-
-
-def _si(value, unit, name: str) -> float:
-    if isinstance(value, (int, float, np.integer, np.floating)):
-        return float(value)
-    try:
-        return float(u.Quantity(value).to_value(unit))
-    except (TypeError, ValueError, u.UnitsError) as e:
-        raise ValueError(f"{name}: cannot read {value!r} as a quantity in {unit}") from e
-
-
-def _positive(value, unit, name: str) -> float:
-    v = _si(value, unit, name)
-    if not (math.isfinite(v) and v > 0):
-        raise ValueError(f"{name} must be finite and > 0 {unit}, got {value!r}")
-    return v
 
 
 # ------------------------------------------------------------------- split-step uplink
@@ -181,7 +168,7 @@ def layer_distances(profile, zenith=0.0) -> np.ndarray:
 
     zen = angle(zenith, "zenith")
     if not 0.0 <= zen < math.pi / 2:
-        raise ValueError(f"zenith must be in [0, 90) deg, got {math.degrees(zen):.6g} deg")
+        raise InputError(f"zenith must be in [0, 90) deg, got {math.degrees(zen):.6g} deg")
     return np.asarray(profile.heights, dtype=float) / math.cos(zen)
 
 
@@ -206,10 +193,10 @@ def uplink_plan(field, z_layers, top, **plan_kw):
     """
     from waveoptics.plan import plan_for_field
 
-    top = _positive(top, u.m, "top")
+    top = positive_si(top, u.m, "top")
     z_layers = np.sort(np.asarray(z_layers, dtype=float))
     if np.any(z_layers <= 0) or np.any(z_layers >= top):
-        raise ValueError(f"layer distances must lie in (0, top = {top:.6g} m), got {z_layers.tolist()}; "
+        raise InputError(f"layer distances must lie in (0, top = {top:.6g} m), got {z_layers.tolist()}; "
                          "raise top or drop the layers above it, and put a ground layer (h = 0) at a "
                          "small height such as 1 m")
     return plan_for_field(field, top, screen_z=[*z_layers.tolist(), top], **plan_kw)
@@ -240,7 +227,7 @@ def draw_opd_screens(plan, r0s, rng: np.random.Generator, *, wavelength, L0=math
 
     grids = plan.screen_grids[:-1]
     if len(grids) != len(r0s):
-        raise ValueError(f"r0s: the plan has {len(grids)} layer planes, got {len(r0s)} Fried parameters")
+        raise InputError(f"r0s: the plan has {len(grids)} layer planes, got {len(r0s)} Fried parameters")
     return tuple(opd_screens(g.n, g.dx, r0, rng, wavelength=wavelength, L0=L0, method=method,
                              resolve_r0=resolve_r0)[0] for g, r0 in zip(grids, r0s))
 
@@ -335,10 +322,10 @@ def _layers(profile, zs, r0s, opd, plan, prop, planes, wavelength, core_level) -
 def _to_sail(top_field, z_sail, top, window, n_out):
     from waveoptics.plan import execute, plan_for_field
 
-    z = _positive(z_sail, u.m, "z_sail") - top
+    z = positive_si(z_sail, u.m, "z_sail") - top
     if z <= 0:
-        raise ValueError(f"z_sail must exceed the top of the atmosphere ({top:.6g} m)")
-    kw = {} if window is None else dict(window=window, window_dx=_positive(window, u.m, "sail_window") / n_out)
+        raise InputError(f"z_sail must exceed the top of the atmosphere ({top:.6g} m)")
+    kw = {} if window is None else dict(window=window, window_dx=positive_si(window, u.m, "sail_window") / n_out)
     return execute(plan_for_field(top_field, z, **kw), top_field).field
 
 
@@ -403,10 +390,10 @@ def uplink(field, profile, *, rng: np.random.Generator, zenith=0.0, top="20 km",
         raise TypeError(f"profile must be an atmosphere.cn2.Profile, got {type(profile).__name__}")
     if layers is not None:
         profile = equivalent_layers(profile, layers)
-    top_m = _positive(top, u.m, "top")
+    top_m = positive_si(top, u.m, "top")
     zs = layer_distances(profile, zenith)
     if np.any(np.diff(zs) <= 0):
-        raise ValueError("profile layers must be sorted by height and distinct (e.g. from equivalent_layers)")
+        raise InputError("profile layers must be sorted by height and distinct (e.g. from equivalent_layers)")
     r0s = layer_fried_parameters(profile, field.wavelength, zenith)
     plan = uplink_plan(field, zs, top_m, **plan_kw)
     if opd is None:
@@ -568,9 +555,9 @@ def focused_segments(*, aperture_diameter, segment_size, wavelength, z, sail_dia
     from waveoptics.apertures import circular
     from waveoptics.plan import plan_for_field
 
-    D, s = _positive(aperture_diameter, u.m, "aperture_diameter"), _positive(segment_size, u.m, "segment_size")
-    lam, zz = _positive(wavelength, u.m, "wavelength"), _positive(z, u.m, "z")
-    ds, g = _positive(sail_diameter, u.m, "sail_diameter"), _si(gap, u.m, "gap")
+    D, s = positive_si(aperture_diameter, u.m, "aperture_diameter"), positive_si(segment_size, u.m, "segment_size")
+    lam, zz = positive_si(wavelength, u.m, "wavelength"), positive_si(z, u.m, "z")
+    ds, g = positive_si(sail_diameter, u.m, "sail_diameter"), to_si(gap, u.m, "gap")
     reach = D / 2 + (s + g) / math.sqrt(3.0)
     grid = Grid((int(n), int(n)), 2.0 * reach * 1.02 / int(n))
     seg = hexagonal_segmented(grid, diameter=D, segment_size=s, gap=g, rings=rings)
@@ -640,11 +627,11 @@ def atmospheric_eta_a(*, aperture_diameter, segment_size, r0, wavelength, z, sai
     from atmosphere.segments import intrasegment_strehl, segment_errors_batch
 
     if int(draws) != draws or draws < 2:
-        raise ValueError(f"draws must be an integer >= 2 (for a standard error), got {draws!r}")
-    D, s = _positive(aperture_diameter, u.m, "aperture_diameter"), _positive(segment_size, u.m, "segment_size")
-    lam, zz = _positive(wavelength, u.m, "wavelength"), _positive(z, u.m, "z")
-    r0_m, ds = _positive(r0, u.m, "r0"), _positive(sail_diameter, u.m, "sail_diameter")
-    g = _si(gap, u.m, "gap")
+        raise InputError(f"draws must be an integer >= 2 (for a standard error), got {draws!r}")
+    D, s = positive_si(aperture_diameter, u.m, "aperture_diameter"), positive_si(segment_size, u.m, "segment_size")
+    lam, zz = positive_si(wavelength, u.m, "wavelength"), positive_si(z, u.m, "z")
+    r0_m, ds = positive_si(r0, u.m, "r0"), positive_si(sail_diameter, u.m, "sail_diameter")
+    g = to_si(gap, u.m, "gap")
     setup = focused_segments(aperture_diameter=D, segment_size=s, wavelength=lam, z=zz, sail_diameter=ds,
                              gap=g, n=n, n_out=n_out)
     eta_vac, _ = setup.efficiency()

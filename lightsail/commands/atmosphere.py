@@ -11,8 +11,9 @@ import math
 import astropy.units as u
 import numpy as np
 
-from lightsail.units import positive_int, quantity
+from lightsail.errors import InputError
 from lightsail.output import atomic_path, dumps_json
+from lightsail.units import positive_int, quantity
 
 NAME = "atmosphere"
 HELP = "turbulence profile parameters (r0, θ0, τ0, Greenwood, Rytov) and phase-screen cubes"
@@ -102,11 +103,11 @@ def _build_profile(args):
 
     if args.model == "layered":
         if not args.layer:
-            raise ValueError('--model layered needs at least one --layer "HEIGHT,CN2DH,WIND[,DIRECTION]"')
+            raise InputError('--model layered needs at least one --layer "HEIGHT,CN2DH,WIND[,DIRECTION]"')
         h, c, v, d = (list(x) for x in zip(*args.layer))
         return cn2.layered(h, c, v, d, name="user layers")
     if args.model == "hv57" and (args.A, args.v_rms) != (1.7e-14, 21.0):
-        raise ValueError("--A/--v-rms change the model: use --model hufnagel-valley with them")
+        raise InputError("--A/--v-rms change the model: use --model hufnagel-valley with them")
     return cn2.hv57(A=args.A, v_rms=args.v_rms, v_ground=args.ground_wind)
 
 
@@ -145,9 +146,9 @@ def _screens(args) -> int:
     from lightsail.progress import bar
 
     if not str(args.out).lower().endswith((".fits", ".fit", ".fts", ".fits.gz")):
-        raise ValueError(f"--out must be a FITS file name (.fits), got {args.out!r}")
+        raise InputError(f"--out must be a FITS file name (.fits), got {args.out!r}")
     if args.count < 1:
-        raise ValueError(f"--count must be >= 1, got {args.count}")
+        raise InputError(f"--count must be >= 1, got {args.count}")
     model = screens.screen_model(args.n, args.dx, args.r0, L0=args.outer_scale, l0=args.inner_scale,
                                  method=args.method, wavelength=args.wavelength,
                                  resolve_r0=not args.allow_unresolved)

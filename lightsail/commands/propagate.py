@@ -6,6 +6,7 @@ import numpy as np
 
 from lightsail.commands._options import add_focus_arguments, curvature_from_args
 from lightsail.output import atomic_path, dumps_json
+from lightsail.errors import InputError
 from lightsail.units import positive_int, positive_quantity, quantity
 
 NAME = "propagate"
@@ -44,16 +45,16 @@ def _transmission(args, grid):
     if args.aperture == "none":
         return None
     if args.aperture_diameter is None:
-        raise ValueError(f"--aperture {args.aperture} needs --aperture-diameter (e.g. 4km)")
+        raise InputError(f"--aperture {args.aperture} needs --aperture-diameter (e.g. 4km)")
     d = args.aperture_diameter
     if args.aperture == "circular":
         return apertures.circular(grid, d)
     if args.aperture == "annular":
         if not 0 < args.obscuration < 1:
-            raise ValueError(f"--obscuration must be in (0, 1) for an annulus, got {args.obscuration}")
+            raise InputError(f"--obscuration must be in (0, 1) for an annulus, got {args.obscuration}")
         return apertures.annular(grid, d, args.obscuration * d)
     if args.segment_size is None:
-        raise ValueError("--aperture hexagonal needs --segment-size (flat-to-flat, e.g. 100m)")
+        raise InputError("--aperture hexagonal needs --segment-size (flat-to-flat, e.g. 100m)")
     return apertures.hexagonal_segmented(grid, diameter=d, segment_size=args.segment_size, gap=args.gap,
                                          obscuration=args.obscuration).transmission
 
@@ -69,12 +70,12 @@ def build_source(args):
     c = curvature_from_args(args, radius)
     if args.source == "gaussian":
         if args.w0 is None:
-            raise ValueError("--source gaussian needs --w0 (1/e² intensity radius, e.g. 1cm)")
+            raise InputError("--source gaussian needs --w0 (1/e² intensity radius, e.g. 1cm)")
         amp = sources.gaussian(grid, args.wavelength, w0=args.w0, power=args.power)
         data = amp.data if t is None else amp.data * t
         return amp.replace(data=data, curvature=c)
     if t is None:
-        raise ValueError("--source flat-top needs an --aperture with --aperture-diameter")
+        raise InputError("--source flat-top needs an --aperture with --aperture-diameter")
     return sources.from_aperture(grid, args.wavelength, t, power=args.power).replace(curvature=c)
 
 
