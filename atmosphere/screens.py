@@ -50,6 +50,7 @@ simulation of laser propagation through optical turbulence", JOSA B 36, 3249 (20
 
 from dataclasses import dataclass
 import math
+import warnings
 
 import astropy.units as u
 import numpy as np
@@ -75,6 +76,14 @@ __all__ = [
     "extrude",
     "frozen_flow",
     "screens_from_model",
+    "subpixel_variance",
+    "expected_filtered_variance",
+    "start_strip_model",
+    "extruded_covariance",
+    "extruded_structure_function",
+    "remove_piston",
+    "storage_screens",
+    "storage_rounding_error",
 ]
 
 METHODS = ("fft", "subharmonic", "sampled")
@@ -186,6 +195,8 @@ def screen_model(n, dx, r0, *, L0=math.inf, l0=0.0, method="sampled", wavelength
         raise ValueError(f"dx = {dx:.4g} m is {2 * dx / r0:.3g}x coarser than r0/2 = {r0 / 2:.4g} m "
                          f"needed to resolve r0 = {r0:.4g} m; use dx <= {r0 / 2:.4g} m "
                          "(or resolve_r0=False, CLI --allow-unresolved, for screens that do not resolve r0)")
+    if dx > r0 / 2:
+        _warn_unresolved(dx, r0, L0, l0)
     n, df = int(n), 1.0 / (int(n) * dx)
     weights = _lattice_weights(n, dx, r0, L0, l0, exact=(method == "sampled"))
     if method == "fft":
@@ -197,6 +208,58 @@ def screen_model(n, dx, r0, *, L0=math.inf, l0=0.0, method="sampled", wavelength
         levels = ((_BLOCK, df),) + tuple((1, df / 3.0**p) for p in range(1, _levels(n * dx, L0) + 1))
     weights.setflags(write=False)
     return ScreenModel(n, dx, r0, L0, l0, wavelength, method, weights, levels, method == "sampled")
+
+
+def subpixel_variance(dx, r0, L0=math.inf, l0=0.0) -> float:
+    """Phase variance [rad²] a pixel-sampled screen cannot hold: Φ outside the Nyquist square.
+
+        σ²_sub = ∫∫_{max(|fx|, |fy|) > 1/(2 dx)} Φ(f) d²f
+               = 8 ∫_0^{π/4} ∫_{f_N / cos θ}^∞ Φ(f) f df dθ,   f_N = 1/(2 dx),
+
+    in closed form per angle for von Kármán, ∫_ρ^∞ C_Φ r0^(−5/3) (f² + L0^(−2))^(−11/6) f df
+    = (3/5) C_Φ r0^(−5/3) (ρ² + L0^(−2))^(−5/6) (radial quadrature with an inner scale).
+    Kolmogorov: σ²_sub = 0.2313 (dx/r0)^(5/3) (0.073 rad² at dx = r0/2; 0.23 at dx = r0).
+    Every FFT-lattice screen misses it (its D(1 px) is 7–8 % below von Kármán at any
+    dx/r0); it is a phase error only when it is large, i.e. when dx is not well below r0.
+
+    Parameters
+    ----------
+    dx : float
+        Pixel pitch [m].
+    r0, L0, l0 : float
+        Fried parameter [m], outer and inner scales [m] (see :func:`spectra.phase_psd`).
+
+    References
+    ----------
+    Schmidt (2010) §9.3 (FFT screens are band-limited to the Nyquist frequency).
+    """
+    from scipy import integrate
+    r0, L0, l0 = spectra.check_scales(r0, L0, l0)
+    fn = 0.5 / positive(dx, u.m, "dx")
+    x, w = np.polynomial.legendre.leggauss(32)
+    th = (x + 1) * math.pi / 8
+    rho = fn / np.cos(th)
+    if l0 == 0:
+        radial = 0.6 * spectra.PSD_COEFFICIENT * r0 ** (-5 / 3) * (rho**2 + L0**-2.0) ** (-5 / 6)
+    else:
+        radial = np.array([integrate.quad(lambda f: spectra.phase_psd(f, r0, L0, l0) * f, a, np.inf)[0]
+                           for a in rho])
+    return float(8 * np.sum(w * radial) * math.pi / 8)
+
+
+def _warn_unresolved(dx, r0, L0, l0):
+    """Warn (stacklevel to the user's call) that a screen with dx > r0/2 drops sub-pixel phase."""
+    import inspect
+    missing = subpixel_variance(dx, r0, L0, l0)
+    level = 2
+    for i, frame in enumerate(inspect.stack()[1:], start=1):
+        if frame.filename != __file__:
+            level = i + 1
+            break
+    warnings.warn(f"resolve_r0=False with dx = {dx:.4g} m > r0/2 = {r0 / 2:.4g} m: the screen holds no "
+                  f"phase above 1/(2 dx); the missing sub-pixel variance is {missing:.3g} rad² "
+                  f"(coherent factor exp(-σ²) = {math.exp(-missing):.3g}); dx <= {r0 / 2:.4g} m "
+                  "(resolve_r0=True) keeps it below 0.073 rad²", UserWarning, stacklevel=level)
 
 
 def _levels(width: float, L0: float) -> int:
@@ -413,6 +476,66 @@ def expected_structure_function(model: ScreenModel, r, direction=0.0, q=8):
     return d + 2.0 * np.sum(wpsd * (1.0 - np.cos(arg)), axis=(-2, -1))
 
 
+def _low_order_nodes(model: ScreenModel, q=8):
+    """Frequencies (fx, fy) [1/m] and weights [rad²] of the low-order cells, flattened:
+    cell centres with Φ(centre) area (not randomized) or q×q Gauss–Legendre nodes with
+    Φ(f) × node weight (randomized: the average over the uniform in-cell draw)."""
+    if not model.levels:
+        return np.zeros(0), np.zeros(0), np.zeros(0)
+    cells = model.cells()
+    if not model.randomized:
+        cx, cy = (cells[:, 0] + cells[:, 2]) / 2, (cells[:, 1] + cells[:, 3]) / 2
+        area = (cells[:, 2] - cells[:, 0]) * (cells[:, 3] - cells[:, 1])
+        return cx, cy, model.psd(np.hypot(cx, cy)) * area
+    gx, gy, gw = _gauss_points(cells, q)
+    return gx.ravel(), gy.ravel(), (model.psd(np.hypot(gx, gy)) * gw).ravel()
+
+
+def expected_filtered_variance(model: ScreenModel, weights, q=8) -> np.ndarray:
+    """Exact mean of (Σ_x w(x) φ(x))² [rad² × (unit of w)²] over ``model``'s screens.
+
+    With φ = Re Σ_k c_k exp(2πi f_k·x), E|c_k|² = 2 W_k (module notes),
+
+        E[(Σ_x w φ)²] = Σ_k W_k |ŵ(f_k)|²,   ŵ(f) = Σ_x w(x) exp(−2πi f·x),
+
+    on the FFT lattice by one FFT of w, and for the low-order cells averaged over the
+    in-cell frequency draw (q×q Gauss–Legendre). A zero-sum w (a difference of two
+    segment averages, w = δ(x + r) − δ(x) for D(r)) does not see the unsampled piston.
+
+    Parameters
+    ----------
+    model : ScreenModel
+    weights : array_like
+        Weight maps on the screen grid, shape (..., n, n) (axis −1 is x).
+    q : int
+        Gauss–Legendre order per low-order cell.
+
+    Returns
+    -------
+    ndarray
+        Shape (...,).
+
+    References
+    ----------
+    Schmidt (2010) §9.3 (FFT screens); Paulson, Wu & Davis (2019) (in-cell draws).
+    """
+    w = np.asarray(weights, dtype=float)
+    if w.shape[-2:] != (model.n, model.n):
+        raise ValueError(f"weights must have shape (..., {model.n}, {model.n}), got {w.shape}")
+    lattice = np.sum(model.lattice_weights * np.abs(np.fft.fft2(w)) ** 2, axis=(-2, -1))
+    fx, fy, cw = _low_order_nodes(model, q)
+    if not cw.size:
+        return lattice
+    flat = w.reshape(-1, model.n, model.n)
+    out = np.empty(len(flat))
+    for i, wi in enumerate(flat):
+        iy, ix = np.nonzero(wi)
+        x, y = ix * model.dx, iy * model.dx
+        hat = np.exp(-2j * np.pi * (np.outer(fx, x) + np.outer(fy, y))) @ wi[iy, ix]
+        out[i] = np.sum(cw * np.abs(hat) ** 2)
+    return lattice + out.reshape(w.shape[:-2])
+
+
 def structure_function_estimate(screens, lags, axis=-1):
     """Per-screen mean of [φ(x + lag) − φ(x)]² over all pairs inside each screen.
 
@@ -584,6 +707,8 @@ def extruder(width, dx, r0, *, L0, wavelength=5e-7, history=None, resolve_r0=Tru
     if resolve_r0 and dx > r0 / 2:
         raise ValueError(f"dx = {dx:.4g} m is {2 * dx / r0:.3g}x coarser than r0/2 = {r0 / 2:.4g} m "
                          f"needed to resolve r0 = {r0:.4g} m; use dx <= {r0 / 2:.4g} m")
+    if dx > r0 / 2:
+        _warn_unresolved(dx, r0, L0, 0.0)
     if int(width) != width or width < 4:
         raise ValueError(f"width must be an integer >= 4 pixels, got {width!r}")
     width = int(width)
@@ -620,17 +745,31 @@ def _conditional(stencil, width, dx, r0, L0) -> tuple:
     return A, L[k:, k:]
 
 
-def start_strip(ext: Extruder, rng: np.random.Generator, count=None) -> np.ndarray:
-    """A strip of ``ext.history`` rows × ``ext.width`` with the right joint statistics.
-
-    Cropped from :func:`phase_screens` ("sampled") of side >= 2 × history, whose
-    expected structure function matches von Kármán to < 1 % up to half its side.
-    Rows are ordered oldest first; shape (history, width) or (count, history, width).
-    """
+def start_strip_model(ext: Extruder) -> ScreenModel:
+    """The :class:`ScreenModel` (``"sampled"``, side 2 max(history, width)) that
+    :func:`start_strip` crops: its :func:`expected_structure_function` is the strip's."""
     side = 2 * max(ext.history, ext.width)
     side += side % 2
-    s = phase_screens(side, ext.dx, ext.r0, rng, count=1 if count is None else count, L0=ext.L0,
-                      wavelength=ext.wavelength, resolve_r0=False)[:, :ext.history, :ext.width]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")   # the extruder has warned about dx > r0/2 already
+        return screen_model(side, ext.dx, ext.r0, L0=ext.L0, wavelength=ext.wavelength, resolve_r0=False)
+
+
+def start_strip(ext: Extruder, rng: np.random.Generator, count=None) -> np.ndarray:
+    """A strip of ``ext.history`` rows × ``ext.width`` to start :func:`extrude` from.
+
+    Cropped from a ``"sampled"`` screen (:func:`start_strip_model`). Its mean structure
+    function is that model's :func:`expected_structure_function`, not von Kármán's at
+    the pixel scale: the FFT lattice holds nothing above the Nyquist frequency, so
+    D(1 px) is 7.7 % and D(2 px) 2.1 % below von Kármán (r0 = 10 px, L0 = 100 m; the
+    deficit hardly depends on dx/r0), within 0.1 % from 8 px to half the side. The rows
+    :func:`extrude` adds carry the point-sampled von Kármán D (conditional on the exact
+    covariance), so the first ``history`` extruded rows are a transition; the exact
+    covariance of the whole ribbon is :func:`extruded_covariance`.
+    Rows are ordered oldest first; shape (history, width) or (count, history, width).
+    """
+    s = screens_from_model(start_strip_model(ext), rng, 1 if count is None else int(count))
+    s = s[:, :ext.history, :ext.width]
     return s[0] if count is None else s
 
 
@@ -659,6 +798,136 @@ def extrude(ext: Extruder, strip, rng: np.random.Generator, rows=1, keep_all=Fal
         out[:, k] = z @ ext.A.T + rng.standard_normal((s.shape[0], ext.width)) @ ext.B.T
     out = out if keep_all else out[:, int(rows):]
     return out if batch else out[0]
+
+
+def _strip_covariance(ext: Extruder) -> np.ndarray:
+    """Exact covariance [rad²] of the :func:`start_strip` pixels (row-major, oldest row
+    first): C(Δ) = Σ_lattice W cos(2π f·Δ) + the low-order cells' in-cell average, from
+    :func:`start_strip_model`."""
+    m = start_strip_model(ext)
+    h, w = ext.history, ext.width
+    lat = np.fft.fft2(m.lattice_weights).real           # Σ W cos(2π k·Δ/n), W even
+    dy, dx_ = np.arange(-(h - 1), h), np.arange(-(w - 1), w)
+    table = lat[np.ix_(dy % m.n, dx_ % m.n)]
+    fx, fy, cw = _low_order_nodes(m)
+    ay, ax = 2 * np.pi * np.outer(fy, dy) * m.dx, 2 * np.pi * np.outer(fx, dx_) * m.dx
+    table = table + (cw[:, None] * np.cos(ay)).T @ np.cos(ax) - (cw[:, None] * np.sin(ay)).T @ np.sin(ax)
+    r, c = np.divmod(np.arange(h * w), w)
+    return table[(r[None, :] - r[:, None]) + h - 1, (c[None, :] - c[:, None]) + w - 1]
+
+
+_MAX_COVARIANCE_SIDE = 12000
+
+
+def extruded_covariance(ext: Extruder, rows: int) -> np.ndarray:
+    """Exact covariance [rad²] of the ribbon ``extrude(ext, start_strip(ext), rows=rows,
+    keep_all=True)``: (history + rows) × width pixels, row-major, oldest row first.
+
+    The strip's covariance is that of :func:`start_strip_model`; each new row is
+    X = A Z + B ξ, so Cov(X, ·) = A Cov(Z, ·) and Cov(X, X) = A C_ZZ Aᵀ + B Bᵀ
+    (symmetrised each row: the recursion amplifies the rounding asymmetry otherwise).
+    Memory grows as ((history + rows) width)² × 8 bytes (refused above 12000²).
+
+    References
+    ----------
+    Assémat et al. (2006) eqs. (5)–(8) (the conditional recursion).
+    """
+    h, w, rows = ext.history, ext.width, int(rows)
+    N = (h + rows) * w
+    if N > _MAX_COVARIANCE_SIDE:
+        raise ValueError(f"(history + rows) × width = {N} pixels exceeds {_MAX_COVARIANCE_SIDE} "
+                         f"(a {8 * N * N / 1e9:.1f} GB matrix); use fewer rows or a narrower extruder")
+    C = np.zeros((N, N))
+    C[:h * w, :h * w] = _strip_covariance(ext)
+    BB = ext.B @ ext.B.T
+    back, col = ext.stencil[:, 0], ext.stencil[:, 1]
+    for k in range(h, h + rows):
+        z, new = (k - back) * w + col, slice(k * w, (k + 1) * w)
+        cx = ext.A @ C[z, :k * w]
+        C[new, :k * w], C[:k * w, new] = cx, cx.T
+        xx = ext.A @ C[np.ix_(z, z)] @ ext.A.T + BB
+        C[new, new] = 0.5 * (xx + xx.T)
+    return C
+
+
+def extruded_structure_function(ext: Extruder, lags, rows: int, keep=None) -> np.ndarray:
+    """Exact mean [rad²] of ``structure_function_estimate(ribbon[-keep:], lags, axis=-2)``
+    for ``ribbon = extrude(ext, start_strip(ext), rows=rows, keep_all=True)``.
+
+    The along-flow estimator averages [φ(k + L, c) − φ(k, c)]² over every row k of the
+    kept part and every column c; its expectation is the same average of
+    C(k, k) + C(k + L, k + L) − 2 C(k, k + L) from :func:`extruded_covariance`. It
+    departs from von Kármán where the sparse stencil forgets: 2.0–2.6 % low at 8
+    widths for a history of 4 widths (32 px, L0 = 100 m and 16 px, 100 m and 10 km),
+    < 0.1 % up to 4 widths.
+
+    Parameters
+    ----------
+    lags : sequence of int
+        Along-flow separations [rows].
+    rows : int
+        Extruded rows.
+    keep : int, optional
+        Newest rows the estimator sees (default: the whole ribbon).
+    """
+    C = extruded_covariance(ext, rows)
+    w = ext.width
+    total = ext.history + int(rows)
+    start = total - (total if keep is None else int(keep))
+    var = np.diag(C).reshape(total, w)
+    out = []
+    for L in lags:
+        k = np.arange(start, total - int(L))
+        i = (k[:, None] * w + np.arange(w)).ravel()
+        cross = C[i, i + int(L) * w].reshape(len(k), w)
+        out.append(np.mean(var[k] + var[k + int(L)] - 2 * cross))
+    return np.array(out)
+
+
+def remove_piston(screens) -> tuple:
+    """Screens minus their own mean (piston), and the pistons [rad or m].
+
+    Parameters
+    ----------
+    screens : array_like
+        Shape (..., ny, nx).
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        The zero-mean screens (float64) and the pistons, shape (...,).
+    """
+    s = np.asarray(screens, dtype=float)
+    piston = s.mean(axis=(-2, -1))
+    return s - piston[..., None, None], piston
+
+
+def storage_screens(model: ScreenModel, rng: np.random.Generator, count: int, *, dtype="float32",
+                    progress=None) -> tuple:
+    """Screens for storage: :func:`screens_from_model` with each screen's piston removed in
+    float64 before the cast to ``dtype``, and the pistons [rad] returned separately.
+
+    A ``"sampled"`` Kolmogorov screen carries a piston of order 1e6 rad (its lowest
+    subharmonic cells reach 1e-6 of the screen frequency); cast to float32 with the
+    piston in, its phase is rounded to the float32 spacing at 1e6 rad (0.06–0.125 rad).
+    Without it the rounding is half a unit in the last place of the largest remaining
+    value (:func:`storage_rounding_error`). The piston does not change any difference,
+    structure function or beam (a uniform phase); add it back to recover the draw.
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        Zero-mean screens of ``dtype``, shape (count, n, n), and pistons (count,) float64.
+    """
+    cube, piston = remove_piston(screens_from_model(model, rng, int(count), progress=progress))
+    return cube.astype(dtype), piston
+
+
+def storage_rounding_error(screens, dtype="float32") -> float:
+    """Largest rounding error [units of ``screens``] of casting them to ``dtype``:
+    half the spacing of ``dtype`` at max |value| (2^-24 max|x| for float32)."""
+    top = float(np.max(np.abs(np.asarray(screens, dtype=float)), initial=0.0))
+    return 0.5 * float(np.spacing(np.asarray(top, dtype=dtype)))
 
 
 def frozen_flow(n, dx, r0, rng: np.random.Generator, *, L0, wind_speed, dt, steps,

@@ -76,26 +76,86 @@ def test_expected_structure_function_of_fft_lattice_equals_wiener_khinchin():
     assert np.allclose(along_y, 2 * (model.lattice_weights.sum() - c[lags, 0]), rtol=1e-12)
 
 
+EXT_N, EXT_L0, EXT_COUNT = 16, 100.0, 800
+EXT_LAGS = np.array([1, 8, 16, 32, 64, 128])   # rows: 1 px ... 8 widths
+
+
+@pytest.fixture(scope="module")
+def ribbons():
+    """800 seeded ribbons, 16 px wide (history 4 widths), 12 widths extruded, last 10 kept."""
+    rng = np.random.default_rng([7, 100])
+    ext = screens.extruder(EXT_N, DX, R0, L0=EXT_L0)
+    strip = screens.start_strip(ext, rng, count=EXT_COUNT)
+    ribbon = screens.extrude(ext, strip, rng, rows=12 * EXT_N, keep_all=True)[:, -10 * EXT_N:]
+    return ext, strip, ribbon
+
+
+def _se(d):
+    return d.mean(0), d.std(0, ddof=1) / math.sqrt(len(d))
+
+
+def test_extruded_ribbon_structure_function_matches_its_exact_expectation(ribbons):
+    """Along-flow D of extruded ribbons at 1 px ... 8 widths vs the estimator's exact mean,
+    propagated through X = A Z + B ξ from the strip's exact covariance (Assémat et al.
+    2006; screens.extruded_structure_function), two-sided within 4 SE. At 8 widths a
+    10-width ribbon offers only 2 widths of start rows, so one ribbon's estimate has a
+    relative spread ~1.3 (SE 4.6 % here): the old 4-SE-vs-theory check with 100-200 ribbons
+    let a ratio of 0.66 (573 vs 864 rad²) pass. Here 4 SE must stay below that 34 %."""
+    ext, _, ribbon = ribbons
+    mean, se = _se(screens.structure_function_estimate(ribbon, EXT_LAGS, axis=-2))
+    exact = screens.extruded_structure_function(ext, EXT_LAGS, rows=12 * EXT_N, keep=10 * EXT_N)
+    assert np.all(np.abs(mean - exact) < Z * se), ((mean - exact) / se, se / exact)
+    assert Z * se[-1] < 0.34 * exact[-1]
+
+
+def test_extruded_rows_across_flow_are_von_karman(ribbons):
+    """Each new row has the exact von Kármán C_xx (conditional Gaussian, Assémat et al.
+    2006): across-flow D at 1, 4, 15 px vs von Kármán (Schmidt 2010 ch. 9) within 4 SE."""
+    _, _, ribbon = ribbons
+    lags = np.array([1, 4, EXT_N - 1])
+    mean, se = _se(screens.structure_function_estimate(ribbon, lags, axis=-1))
+    theory = spectra.structure_function(lags * DX, R0, EXT_L0)
+    assert np.all(np.abs(mean - theory) < Z * se), ((mean - theory) / se, se / theory)
+
+
 @pytest.mark.parametrize("L0", [100.0, 1e4])
-def test_extruded_screen_keeps_along_flow_statistics_over_many_widths(L0):
-    """Extruded rows (Assémat et al. 2006 with a Fried & Clark 2008 sparse stencil): the
-    along-flow D at 1/2, 1, 2, 4 and 8 screen widths over a ribbon of 10 widths (all rows
-    extruded) agrees with von Kármán within 4 SE over 200 seeded ribbons, as does the
-    across-flow D (rows are conditionally exact)."""
-    n = 32
-    rng = np.random.default_rng([7, int(L0)])
-    ext = screens.extruder(n, DX, R0, L0=L0)
-    strip = screens.start_strip(ext, rng, count=200)
-    ribbon = screens.extrude(ext, strip, rng, rows=12 * n, keep_all=True)[:, -10 * n:]
-    lags = np.array([n // 2, n, 2 * n, 4 * n, 8 * n])
-    d = screens.structure_function_estimate(ribbon, lags, axis=-2)
-    mean, se = d.mean(0), d.std(0, ddof=1) / math.sqrt(len(d))
-    theory = spectra.structure_function(lags * DX, R0, L0)
-    assert np.all(np.abs(mean - theory) < Z * se), (mean / theory, se / theory)
-    across = screens.structure_function_estimate(ribbon, [1, 4, 16, n - 1], axis=-1)
-    m2, se2 = across.mean(0), across.std(0, ddof=1) / math.sqrt(len(across))
-    th2 = spectra.structure_function(np.array([1, 4, 16, n - 1]) * DX, R0, L0)
-    assert np.all(np.abs(m2 - th2) < Z * se2), (m2 / th2, se2 / th2)
+def test_extruded_expectation_is_von_karman_within_the_stencil_memory(L0):
+    """The exact expectation (no sampling error) equals von Kármán to 1e-3 up to 4 widths
+    (the stencil's history) and is 2-3 % low at 8 widths, where only the sparse
+    Fried & Clark (2008) rows remember: the true bias of this extruder, derived."""
+    ext = screens.extruder(EXT_N, DX, R0, L0=L0)
+    exact = screens.extruded_structure_function(ext, EXT_LAGS, rows=12 * EXT_N, keep=10 * EXT_N)
+    ratio = exact / spectra.structure_function(EXT_LAGS * DX, R0, L0)
+    assert np.all(np.abs(ratio[:-1] - 1) < 1e-3), ratio
+    assert 0.97 < ratio[-1] < 0.99, ratio
+
+
+def test_start_strip_structure_function_is_its_screen_models(ribbons):
+    """The start strip is a crop of a "sampled" screen: its D along both axes at 1, 2, 8 px
+    matches that model's exact expectation within 4 SE (Paulson et al. 2019 sampling,
+    Schmidt 2010 §9.3 band limit), which is 7-8 % below von Kármán at 1 px (nothing above
+    Nyquist) — resolved: von Kármán is rejected there by > 4 SE."""
+    ext, strip, _ = ribbons
+    lags = np.array([1, 2, 8])
+    expected = screens.expected_structure_function(screens.start_strip_model(ext), lags * DX)
+    theory = spectra.structure_function(lags * DX, R0, EXT_L0)
+    for axis in (-1, -2):
+        mean, se = _se(screens.structure_function_estimate(strip, lags, axis=axis))
+        assert np.all(np.abs(mean - expected) < Z * se), ((mean - expected) / se, axis)
+        assert theory[0] - mean[0] > Z * se[0]
+    assert 0.91 < expected[0] / theory[0] < 0.935 and abs(expected[-1] / theory[-1] - 1) < 0.005
+
+
+def test_extruded_covariance_first_row_is_the_conditional_of_the_strip():
+    """Independent check of the recursion on one row: Cov(X, X) = A C_ZZ Aᵀ + B Bᵀ equals
+    the von Kármán row covariance when C_ZZ is von Kármán (Assémat et al. 2006 eq. 6) —
+    here C_ZZ is the strip's, so the identity is checked through Cov(X, Z) = A C_ZZ."""
+    ext = screens.extruder(8, DX, R0, L0=EXT_L0, history=12)
+    C = screens.extruded_covariance(ext, 1)
+    h, w = ext.history, ext.width
+    z = (h - ext.stencil[:, 0]) * w + ext.stencil[:, 1]
+    assert np.allclose(C[h * w:, z], ext.A @ C[np.ix_(z, z)], rtol=1e-12, atol=1e-9)
+    assert np.allclose(C, C.T, rtol=0, atol=1e-9)
 
 
 def test_extrusion_requires_finite_outer_scale():
@@ -173,7 +233,60 @@ def test_opd_screens_are_phase_times_wavelength_over_two_pi():
 def test_coarse_pixel_is_refused_saying_by_how_much():
     with pytest.raises(ValueError, match=r"dx = 0\.08 m is 2x coarser than r0/2 = 0\.04 m"):
         screens.phase_screens(32, "8 cm", "8 cm", np.random.default_rng(0))
-    assert screens.phase_screens(32, 0.08, 0.08, np.random.default_rng(0), resolve_r0=False).shape == (1, 32, 32)
+    with pytest.warns(UserWarning, match="resolve_r0=False"):
+        assert screens.phase_screens(32, 0.08, 0.08, np.random.default_rng(0), resolve_r0=False).shape == (1, 32, 32)
+
+
+def test_unresolved_screens_warn_with_the_missing_subpixel_variance():
+    """resolve_r0=False with dx > r0/2 warns (stacklevel: the caller's line), naming the
+    parameter, the missing variance ∫ Φ outside the Nyquist square (0.231 rad² at dx = r0,
+    Kolmogorov; checked by 2-D quadrature, Schmidt 2010 §9.3) and the dx that satisfies it;
+    resolved screens and extruders do not warn."""
+    from scipy import integrate
+    with pytest.warns(UserWarning, match=r"resolve_r0=False.*0\.231 rad².*dx <= 0\.04 m") as rec:
+        screens.phase_screens(32, 0.08, 0.08, np.random.default_rng(0), resolve_r0=False)
+    assert rec[0].filename == __file__
+    with pytest.warns(UserWarning, match="resolve_r0=False"):
+        screens.extruder(8, 0.08, 0.08, L0=100.0, resolve_r0=False)
+    fn, c = 0.5 / 0.08, spectra.PSD_COEFFICIENT * 0.08 ** (-5 / 3)
+    inner = integrate.dblquad(lambda fy, fx: c * (fx**2 + fy**2) ** (-11 / 6), fn, 60 * fn,
+                              lambda fx: 0.0, lambda fx: fx, epsrel=1e-10)[0]
+    tail = 2 * math.pi * c * 0.6 * (60 * fn) ** (-5 / 3) / 8   # beyond 60 f_N, one octant
+    assert screens.subpixel_variance(0.08, 0.08) == pytest.approx(8 * (inner + tail), rel=2e-3)
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        screens.phase_screens(32, 0.04, 0.08, np.random.default_rng(0), resolve_r0=False)
+        screens.start_strip(screens.extruder(8, 0.04, 0.08, L0=100.0), np.random.default_rng(0))
+
+
+def test_storage_screens_hold_phase_to_float32_precision():
+    """A Kolmogorov "sampled" screen carries a ~1e6 rad piston: cast to float32 as is it is
+    rounded by up to 2^-24 × 1e6 ≈ 0.06 rad. storage_screens removes each screen's mean
+    in float64 first: float32 data + the float64 piston reproduce the draw to
+    storage_rounding_error (≈ 1e-6 rad), and differences are untouched."""
+    model = screens.screen_model(64, DX, R0, method="sampled")
+    raw = screens.screens_from_model(model, np.random.default_rng(9), 3)
+    cube, piston = screens.storage_screens(model, np.random.default_rng(9), 3)
+    assert cube.dtype == np.float32 and np.max(np.abs(piston)) > 1e4
+    naive = np.max(np.abs(raw.astype(np.float32) - raw))
+    bound = screens.storage_rounding_error(raw - raw.mean(axis=(-2, -1), keepdims=True))
+    err = np.max(np.abs(cube.astype(float) + piston[:, None, None] - raw))
+    assert err <= bound + 1e-9 * np.max(np.abs(piston)) and bound < 1e-4 < 1e-2 < naive
+    assert np.allclose(cube.mean(axis=(-2, -1)), 0, atol=1e-5)
+
+
+def test_expected_filtered_variance_of_a_pixel_difference_is_the_structure_function():
+    """Σ W |ŵ|² with w = δ(x + r) − δ(x) is 2 Σ W [1 − cos 2π f·r] (Wiener–Khinchin), the
+    expected_structure_function, along x and y, for every method (1e-10)."""
+    for method in screens.METHODS:
+        m = screens.screen_model(64, DX, R0, L0=30.0, method=method)
+        w = np.zeros((2, 64, 64))
+        w[:, 10, 10] = -1
+        w[0, 10, 15] = w[1, 13, 10] = 1
+        got = screens.expected_filtered_variance(m, w)
+        ref = [screens.expected_structure_function(m, 5 * DX), screens.expected_structure_function(m, 3 * DX, math.pi / 2)]
+        assert np.allclose(got, np.ravel(ref), rtol=1e-10), method
 
 
 @pytest.mark.parametrize("kwargs, error, word", [
