@@ -367,13 +367,14 @@ def _segment_coverage(grid: Grid, centers: np.ndarray, size: float):
         k, j, i = np.nonzero(partial)
         cov = _hex_pixel_area(u_[k, 0, i], v_[k, j, 0], 0.5 * grid.dx, 0.5 * size)
         parts.append((iy[k, j] * grid.shape[1] + ix[k, i], seg[k, 0, 0], cov))
-    _merge_partial(trans, ids, parts)
-    return trans, ids
+    edges = _merge_partial(trans, ids, parts)
+    return trans, ids, edges
 
 
-def _merge_partial(trans: np.ndarray, ids: np.ndarray, parts) -> None:
+def _merge_partial(trans: np.ndarray, ids: np.ndarray, parts) -> tuple:
     """Add edge-pixel coverages into ``trans``; give each unassigned pixel the id of the
-    segment covering most of it (in place)."""
+    segment covering most of it (in place). Returns the edge pixels' (flat index,
+    segment, coverage) arrays: a pixel shared by several segments appears once each."""
     flat, seg, cov = (np.concatenate(c) for c in zip(*parts)) if parts else ([], [], [])
     flat, seg, cov = np.asarray(flat, int), np.asarray(seg, int), np.asarray(cov, float)
     free = (ids.ravel()[flat] < 0) & (cov > 0)
@@ -384,6 +385,7 @@ def _merge_partial(trans: np.ndarray, ids: np.ndarray, parts) -> None:
     order = np.lexsort((cov, flat))  # per pixel, the largest coverage comes last
     last = np.r_[flat[order][1:] != flat[order][:-1], True]
     ids.ravel()[flat[order][last]] = seg[order][last]
+    return flat, seg, cov
 
 
 def _per_segment(value, unit, name: str, k: int) -> np.ndarray:
@@ -428,6 +430,9 @@ class SegmentedAperture:
         Diameter of the circle the segment centres must lie in [m].
     obscuration : float
         Central obscuration as a fraction of ``diameter``.
+    edges : tuple of numpy.ndarray
+        Edge pixels (flat index, segment index, coverage): each segment's share of a
+        pixel it covers partly; used by :meth:`complex_transmission`.
     """
 
     grid: Grid
@@ -438,6 +443,7 @@ class SegmentedAperture:
     gap: float
     diameter: float
     obscuration: float
+    edges: tuple = (np.zeros(0, int), np.zeros(0, int), np.zeros(0))
 
     @property
     def n_segments(self) -> int:
@@ -469,6 +475,51 @@ class SegmentedAperture:
         return (f"SegmentedAperture({self.n_segments} segments, segment_size={self.segment_size:.6g} m, "
                 f"gap={self.gap:.6g} m, diameter={self.diameter:.6g} m, obscuration={self.obscuration:.3g}, "
                 f"fill_factor={self.fill_factor:.4f}, {self.grid!r})")
+
+    def complex_transmission(self, wavelength, piston=None, tip=None, tilt=None) -> np.ndarray:
+        """Area-weighted complex transmission Σ_j a_j exp(iφ_j) of each pixel.
+
+        a_j is segment j's coverage of the pixel and φ_j its phase (as :meth:`phase`)
+        at the pixel centre. A pixel that straddles the boundary between two segments
+        with different pistons thus holds both, weighted by area; assigning it one
+        segment's phase (``transmission · exp(i phase)``) is an O(dx) error that a
+        Richardson estimate in dx² does not see (measured: 14x the estimate at
+        1024² for 80 nm rms piston on 200 m segments). With the coverage sum the map
+        is the box-filtered (pixel-averaged) field up to the O(dx²) variation of
+        φ_j inside the pixel.
+
+        Parameters
+        ----------
+        wavelength, piston, tip, tilt
+            As for :meth:`phase`.
+
+        Returns
+        -------
+        numpy.ndarray of complex, shape ``grid.shape``
+
+        References
+        ----------
+        Box-filtered aperture sampling: Schmidt, *Numerical Simulation of Optical Wave
+        Propagation* (2010), §3; phase = k × OPD (Goodman §5.1).
+        """
+        out = self.transmission * np.exp(1j * self.phase(wavelength, piston, tip, tilt))
+        flat, seg, cov = self.edges
+        if flat.size == 0:
+            return out
+        phi = self._segment_phase(wavelength, piston, tip, tilt, flat, seg)
+        o = out.ravel()
+        o[flat] = 0.0
+        np.add.at(o, flat, cov * np.exp(1j * phi))
+        return out
+
+    def _segment_phase(self, wavelength, piston, tip, tilt, flat, seg) -> np.ndarray:
+        """Phase [rad] of segment ``seg`` at the centres of pixels ``flat``."""
+        k = 2 * np.pi / positive(wavelength, u.m, "wavelength")
+        n = self.n_segments
+        p, t_y, t_x = (_per_segment(v, unit, name, n) for v, unit, name in
+                       ((piston, u.m, "piston"), (tip, u.rad, "tip"), (tilt, u.rad, "tilt")))
+        x, y = (np.broadcast_to(c, self.grid.shape).ravel()[flat] for c in self.grid.coords())
+        return k * (p[seg] + t_y[seg] * (y - self.centers[seg, 1]) + t_x[seg] * (x - self.centers[seg, 0]))
 
     def phase(self, wavelength, piston=None, tip=None, tilt=None) -> np.ndarray:
         """Phase map [rad] of per-segment piston, tip and tilt.
@@ -584,7 +635,7 @@ def hexagonal_segmented(grid: Grid, *, diameter, segment_size, gap=0.0, obscurat
                              f"{d / 2:.6g} m; enlarge diameter or reduce obscuration")
     _check_fits(grid, np.abs(centers[:, 0]).max() + f / 2, np.abs(centers[:, 1]).max() + f / _SQRT3,
                 f"segmented aperture ({len(centers)} segments of {f:.6g} m)")
-    trans, ids = _segment_coverage(grid, centers, f)
-    for a in (trans, ids, centers):
+    trans, ids, edges = _segment_coverage(grid, centers, f)
+    for a in (trans, ids, centers, *edges):
         a.setflags(write=False)
-    return SegmentedAperture(grid, trans, ids, centers, f, g, d, eps)
+    return SegmentedAperture(grid, trans, ids, centers, f, g, d, eps, edges)

@@ -26,7 +26,7 @@ from scipy.interpolate import CubicSpline
 
 from ._units import positive, to_si
 from .closed_form import parkin_alpha, parkin_efficiency
-from .errors import ParameterError
+from .errors import ParameterError, SamplingError
 from .hankel import (RadialBeam, encircled_energy_curve, encircled_power, fresnel_intensity,
                      radial_beam, residual_chirp)
 
@@ -306,19 +306,24 @@ def transfer_efficiency(z, *, wavelength, sail_diameter, aperture_diameter, beam
 
 # ------------------------------------------------------------------ 2-D path
 def _transmission_2d(setup: _Setup, grid):
-    """Area-weighted aperture map and segment phase [rad] on ``grid``."""
+    """Area-weighted aperture map (glass coverage) and complex transmission on ``grid``
+    (per-segment errors summed by coverage in shared pixels:
+    :meth:`SegmentedAperture.complex_transmission`)."""
     from .apertures import annular, circular, hexagonal_segmented
 
     opts, db = dict(setup.two_d), setup.aperture_diameter
     if setup.aperture == "annular":
-        return annular(grid, db, setup.inner_diameter), 0.0
+        t = annular(grid, db, setup.inner_diameter)
+        return t, t
     if setup.aperture == "circular":
-        return circular(grid, db), 0.0
+        t = circular(grid, db)
+        return t, t
     seg = hexagonal_segmented(grid, diameter=db, segment_size=opts["segment_size"],
                               gap=opts.get("gap", 0.0), obscuration=opts.get("obscuration", 0.0))
     if not any(k in opts for k in ("piston", "tip", "tilt")):
-        return seg.transmission, 0.0
-    return seg.transmission, seg.phase(setup.wavelength, opts.get("piston"), opts.get("tip"), opts.get("tilt"))
+        return seg.transmission, seg.transmission
+    return seg.transmission, seg.complex_transmission(setup.wavelength, opts.get("piston"), opts.get("tip"),
+                                                      opts.get("tilt"))
 
 
 @dataclass(frozen=True, eq=False)
@@ -331,21 +336,35 @@ class _Source2D:
     transmission: float
 
 
+def _require_resolved_2d(setup: _Setup, grid) -> None:
+    """The aperture, its segments and a Gaussian beam must be resolved at n and n/2."""
+    from .apertures import require_resolved
+
+    require_resolved(grid, setup.aperture_diameter, "aperture_diameter", "aperture")
+    if setup.aperture == "hexagonal":
+        require_resolved(grid, dict(setup.two_d)["segment_size"], "segment_size", "segment")
+    if setup.beam == "gaussian":
+        require_resolved(grid, setup.truncation * setup.aperture_diameter / 2, "truncation", "Gaussian beam",
+                         min_pixels=2, symbol="w")
+
+
 def _source_2d(setup: _Setup, n: int) -> _Source2D:
     """The z-independent part of the 2-D source on an n x n grid (complex64)."""
     from .grid import Grid
 
     a = setup.aperture_diameter / 2
     seg = dict(setup.two_d).get("segment_size", 0.0) if setup.aperture == "hexagonal" else 0.0
-    grid = Grid((n, n), 2 * (a + seg / math.sqrt(3)) * 1.02 / n)  # segments reach a + f/sqrt 3
-    trans, phase = _transmission_2d(setup, grid)
+    # segments reach a + f/√3; the centred grid holds ((n - 1)//2 + 1/2) dx on its short side
+    grid = Grid((n, n), 1.01 * (a + seg / math.sqrt(3)) / ((n - 1) // 2 + 0.5))
+    _require_resolved_2d(setup, grid)
+    trans, t_complex = _transmission_2d(setup, grid)
     if setup.beam == "gaussian":
         w = setup.truncation * a
         amp, laser = np.exp(-grid.r2() / w**2), np.pi * w * w / 2
     else:
         amp, laser = 1.0, np.pi * a * a
     nominal = float(np.sum(amp**2 * trans)) * grid.dx**2  # exact-coverage power (sources notes)
-    data = (amp * trans * np.exp(1j * phase) / math.sqrt(nominal)).astype(np.complex64)
+    data = (amp * t_complex / math.sqrt(nominal)).astype(np.complex64)
     return _Source2D(data, grid, nominal / laser)
 
 
@@ -371,6 +390,36 @@ def _sail_power_2d(setup: _Setup, field, z: float, n_out: int):
     return float(np.sum(np.abs(out.data) ** 2 * mask)) * out.grid.dx**2, plan, out
 
 
+def _planned(setup: _Setup, field, z: float, n_out: int, n: int, factor: int):
+    """:func:`_sail_power_2d`, a refusal restated for the user's ``n`` and ``n_out`` (the
+    source grid is n/``factor``, the window n_out samples: the error estimate also
+    propagates the aperture sampled at n/2 and onto n_out/2)."""
+    try:
+        return _sail_power_2d(setup, field, z, n_out)
+    except SamplingError as e:
+        raise _restated(e, setup, field, z, n, n_out, factor) from e
+
+
+def _restated(e: SamplingError, setup: _Setup, field, z: float, n: int, n_out: int, factor: int) -> SamplingError:
+    """The planner's refusal as the n / n_out of the 2-D path that would be accepted."""
+    sug = getattr(e, "suggestion", None)
+    what = "" if factor == 1 else f" (the error estimate's second sampling, n/2 = {n // 2})"
+    if sug is None:
+        err = SamplingError(f"2-D eta at z = {z:.6g} m with n = {n}, n_out = {n_out}{what}: no n fits the "
+                            f"memory budget ({e})")
+        err.suggestion = None
+        return err
+    # n/2 must meet what the refused grid needs, so n >= 2 x (the extent / the suggested pitch)
+    need = {"n": max(n, 4 * math.ceil(2 * math.ceil(field.grid.n * field.grid.dx / sug["dx"]) / 4))}
+    if sug.get("window_dx"):
+        window = setup.sail_diameter * (1 + 4.0 / n_out)
+        need["n_out"] = max(n_out, 4 * math.ceil(2 * window / sug["window_dx"] / 4))
+    hint = ", ".join(f"{k} >= {v}" for k, v in need.items())
+    err = SamplingError(f"2-D eta at z = {z:.6g} m with n = {n}, n_out = {n_out}{what}: use {hint} ({e})")
+    err.suggestion = need
+    return err
+
+
 def _prepare_2d(setup: _Setup) -> tuple:
     """Sources at n and n/2 (built once per table)."""
     n = int(dict(setup.two_d).get("n", 1024))
@@ -393,9 +442,9 @@ def _evaluate_2d(setup: _Setup, z: float, sources: tuple | None = None):
     n, n_out = fine_src.grid.n, int(dict(setup.two_d).get("n_out", 256))
     trans = fine_src.transmission
     field, beta = _focused(setup, fine_src, z)
-    fine, plan, out = _sail_power_2d(setup, field, z, n_out)
-    coarse, _, _ = _sail_power_2d(setup, _focused(setup, coarse_src, z)[0], z, n_out)
-    half_out, _, _ = _sail_power_2d(setup, field, z, n_out // 2)
+    fine, plan, out = _planned(setup, field, z, n_out, n, 1)
+    coarse, _, _ = _planned(setup, _focused(setup, coarse_src, z)[0], z, n_out, n, 2)
+    half_out, _, _ = _planned(setup, field, z, n_out // 2, n, 1)
     d_n, d_out = fine - coarse, fine - half_out
     eta = fine + d_n / 3.0 + d_out / 3.0
     err = (abs(d_n) + abs(d_out)) / 3.0

@@ -216,15 +216,15 @@ def _even_ceil(x: float) -> int:
     return n + (n % 2)
 
 
-def _constraint(name, value, limit, note="", need_dx=None, need_n=None) -> dict:
-    """One checked constraint; ``need_dx`` / ``need_n``: the source pitch [m] / grid side
-    at which it would hold (used to suggest a sampling when nothing fits)."""
+def _constraint(name, value, limit, note="", need_dx=None, need_n=None, need_window_dx=None) -> dict:
+    """One checked constraint; ``need_dx`` / ``need_n`` / ``need_window_dx``: the source
+    pitch [m], grid side or output pitch [m] at which it would hold (used to suggest a
+    sampling when nothing fits)."""
     ok = bool(value <= limit * (1 + 1e-12))
     c = {"name": name, "value": float(value), "limit": float(limit), "satisfied": ok, "note": note}
-    if not ok and need_dx is not None:
-        c["need_dx"] = float(need_dx)
-    if not ok and need_n is not None:
-        c["need_n"] = int(need_n)
+    for key, need in (("need_dx", need_dx), ("need_n", need_n), ("need_window_dx", need_window_dx)):
+        if not ok and need is not None:
+            c[key] = float(need) if key != "need_n" else int(need)
     return c
 
 
@@ -240,8 +240,10 @@ def _far_candidate(p: _Problem, kind: str):
                         need_dx=p.dx / max(ratio, 1e-300))]
     dx_nyq = p.wavelength * abs(p.z) / (p.oversample * p.d1)
     dx2 = min(dx_nyq, p.window / p.n_min) if p.window_dx is None else p.window_dx
-    cons.append(_constraint(f"{kind}: output pitch / far-field Nyquist pitch λz/D1",
-                            dx2 * p.d1 / (p.wavelength * abs(p.z)), 1.0))
+    ratio = dx2 * p.d1 / (p.wavelength * abs(p.z))
+    cons.append(_constraint(f"{kind}: output pitch / far-field Nyquist pitch λz/D1", ratio, 1.0,
+                            f"need window_dx <= {dx2 / ratio:.4g} m" if ratio > 1 + 1e-12 else "",
+                            need_window_dx=dx2 / ratio * (1 - 1e-9)))
     n2 = max(_even_ceil(p.window / dx2), 2)
     dx2 = p.window / n2 if p.window_dx is None else dx2  # the output window is exactly the request
     cons.append(_alias_constraint(p, kind, abs(c_res), n2 * dx2))
@@ -522,14 +524,17 @@ def _refusal(message: str, suggestion) -> SamplingError:
     sampling with the same grid extent that the planner accepts."""
     if suggestion is not None:
         message += (f" -- suggestion: N = {suggestion['n']}, dx = {suggestion['dx']:.6g} m (source grid "
-                    f"{suggestion['n'] * suggestion['dx']:.6g} m wide) fits with {suggestion['method']}")
+                    f"{suggestion['n'] * suggestion['dx']:.6g} m wide)"
+                    + (f", window_dx = {suggestion['window_dx']:.6g} m" if suggestion.get("window_dx") else "")
+                    + f" fits with {suggestion['method']}")
     err = SamplingError(message)
     err.suggestion = suggestion
     return err
 
 
 def _suggest(p: _Problem):
-    """The cheapest finer source sampling (same extent) that some method accepts."""
+    """The cheapest finer sampling (same source extent; finer output pitch where the
+    request fixed it) that some method accepts: {"n", "dx", "window_dx", "method"}."""
     best = None
     for name in ("angular-spectrum", "zoom-fresnel", "fresnel-ir"):
         q = p
@@ -538,14 +543,23 @@ def _suggest(p: _Problem):
             bad = [c for c in cons if not c["satisfied"]]
             if not bad and steps:
                 if q is not p and (best is None or cost < best[0]):
-                    best = (cost, {"n": q.n, "dx": q.dx, "method": name})
+                    changed = q.window_dx if q.window_dx != p.window_dx else None
+                    best = (cost, {"n": q.n, "dx": q.dx, "window_dx": changed, "method": name})
                 break
-            if any("need_dx" not in c and "need_n" not in c for c in bad):
+            if any(not {"need_dx", "need_n", "need_window_dx"} & set(c) for c in bad):
                 break
-            dx = min([c["need_dx"] for c in bad if "need_dx" in c], default=q.dx) * (1 - 1e-9)
-            n = max([c.get("need_n", 0) for c in bad] + [_even_ceil(q.n * q.dx / dx)])
-            q = replace(q, n=n, dx=dx if any("need_dx" in c for c in bad) else q.dx)
+            q = _refined(q, bad)
     return None if best is None else best[1]
+
+
+def _refined(q: _Problem, bad) -> _Problem:
+    """``q`` with the pitch, side and output pitch that the violated constraints ask for."""
+    dx = min([c["need_dx"] for c in bad if "need_dx" in c], default=q.dx / (1 - 1e-9)) * (1 - 1e-9)
+    n = max([c.get("need_n", 0) for c in bad] + [_even_ceil(q.n * q.dx / dx)])
+    window_dx = min([c["need_window_dx"] for c in bad if "need_window_dx" in c], default=q.window_dx)
+    if q.window_dx is None:
+        window_dx = None
+    return replace(q, n=n, dx=dx if any("need_dx" in c for c in bad) else q.dx, window_dx=window_dx)
 
 
 def _make_plan(p: _Problem, steps, cons, mem, dtype, screen_z) -> Plan:

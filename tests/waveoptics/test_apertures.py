@@ -175,7 +175,7 @@ def test_hexagon_central_lobe_error_matches_the_disk_rule():
         exact = np.array([_hexagon_ft(a, b, f_px) for a, b in zip(fx, fy)])
         errs = []
         for c in rng.uniform(-0.5, 0.5, (4, 2)):
-            t, _ = _segment_coverage(grid, c[None, :], f_px)
+            t = _segment_coverage(grid, c[None, :], f_px)[0]
             errs.append(abs(_lobe_power_error(grid, t, exact, fx, fy, w, c)))
         worst[f_px] = max(errs)
     assert worst[2.0] > 0.1 and worst[4.0] < 0.08 and worst[8.0] < 0.02
@@ -296,7 +296,7 @@ def test_subpixel_gap_coverage_keeps_lobe_and_first_lattice_order(gap_px):
         h = np.array([_hexagon_ft(a, b, f) for a, b in zip(fx, fy)])
         return h * np.exp(-2j * np.pi * (np.outer(fx, centers[:, 0]) + np.outer(fy, centers[:, 1]))).sum(1)
 
-    t, _ = _segment_coverage(grid, centers, f)
+    t = _segment_coverage(grid, centers, f)[0]
     fx, fy, w = _polar(1.22 / (3 * pitch), 8, 12)
     assert abs(_lobe_power_error(grid, t, exact(fx, fy), fx, fy, w, (0.0, 0.0))) < 3e-4
     g1 = 2 / (SQRT3 * pitch)
@@ -387,3 +387,26 @@ def test_bad_input_raises_parameter_error_naming_it(call, words):
     """Non-physical input raises ParameterError naming the parameter / the fix."""
     with pytest.raises(ParameterError, match=words):
         call(Grid(256, 0.01))
+
+
+def test_complex_transmission_weights_each_segment_by_its_pixel_coverage():
+    """Σ_j a_j exp(iφ_j): zero piston gives the coverage map; one full wave on every
+    segment gives it again (exp(2πi) = 1); half a wave on one segment makes a pixel it
+    shares with a neighbour hold the difference of the two coverages, |a_1 − a_2|."""
+    from waveoptics import Grid
+    from waveoptics.apertures import hexagonal_segmented
+
+    seg = hexagonal_segmented(Grid(64, 1.0), diameter=30.0, segment_size=14.0, gap=0.3, rings=1)
+    lam = 1e-6
+    assert np.array_equal(seg.complex_transmission(lam), seg.transmission.astype(complex))
+    np.testing.assert_allclose(seg.complex_transmission(lam, piston=lam), seg.transmission, atol=1e-12)
+    piston = np.zeros(seg.n_segments)
+    piston[0] = lam / 2
+    t = seg.complex_transmission(lam, piston=piston)
+    flat, ids, cov = seg.edges
+    shared = [p for p in np.unique(flat) if {0} < set(ids[flat == p]) and len(set(ids[flat == p])) == 2]
+    assert shared, "expected pixels shared by the central segment and a neighbour"
+    for p in shared[:20]:
+        a = {j: c for j, c in zip(ids[flat == p], cov[flat == p])}
+        others = sum(c for j, c in a.items() if j != 0)
+        assert t.ravel()[p] == pytest.approx(others - a[0], abs=1e-12)

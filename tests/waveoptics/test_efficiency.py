@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import quad
 from scipy.special import j0, j1
 
-from waveoptics import ParameterError
+from waveoptics import ParameterError, SamplingError
 from waveoptics.efficiency import (
     EfficiencyTable,
     aperture_transmission,
@@ -15,6 +15,7 @@ from waveoptics.efficiency import (
     focus_schedule,
     sail_irradiance,
     transfer_efficiency,
+    transfer_efficiency_2d,
 )
 from waveoptics.prolate import prolate_concentration, slepian_c
 
@@ -246,3 +247,58 @@ def test_prolate_bound_saturates_cheaply_at_large_c():
     assert 1 - near.eigenvalue < 1e-14
     assert far.eigenvalue == 1.0 and far.error < 1e-14
     assert prolate_concentration(20.0).eigenvalue <= near.eigenvalue + 1e-14  # eigh rounding ~5e-15
+
+
+def _segmented_eta_reference(centers, segment_size, piston, *, wavelength, z, sail_diameter):
+    """η of a focused hexagonal-segmented aperture with per-segment piston, independent of
+    the 2-D engine: Fraunhofer field U(ρ) = (A/λz) Ŝ(ρ/λz) Σ_j exp(i k p_j − 2πi c_j·ρ/λz)
+    with the analytic hexagon transform Ŝ (Lee & Mittra 1983, atmosphere.segments), its
+    power integrated over the sail disk by a 48 x 96 polar Gauss-Legendre rule."""
+    from numpy.polynomial.legendre import leggauss
+
+    from atmosphere.segments import segment_transform
+    from waveoptics.apertures import hexagon_area
+
+    x, w = leggauss(48)
+    r, wr = (x + 1) * sail_diameter / 4, w * sail_diameter / 4
+    th = np.arange(96) * 2 * np.pi / 96
+    fx = np.outer(r, np.cos(th)) / (wavelength * z)
+    fy = np.outer(r, np.sin(th)) / (wavelength * z)
+    area = hexagon_area(segment_size)
+    phasor = np.exp(2j * np.pi * (piston[:, None, None] / wavelength - centers[:, 0, None, None] * fx
+                                  - centers[:, 1, None, None] * fy)).sum(axis=0)
+    irradiance = np.abs(area / (wavelength * z) * segment_transform(fx, fy, segment_size) * phasor) ** 2
+    return float(np.sum(irradiance * (r * wr)[:, None]) * 2 * np.pi / 96) / (len(centers) * area)
+
+
+@pytest.mark.parametrize("n", [256, 512])
+def test_segmented_eta_with_piston_is_within_its_error_estimate_of_an_independent_reference(n):
+    """85 hexagons of 400 m (1 m gaps) with 80 nm rms piston, focused at 1e9 m: the 2-D η
+    agrees with the analytic-transform reference within its reported error. Pixels that
+    straddle two segments now hold both pistons weighted by coverage; assigning them one
+    segment's phase was an O(dx) error 3.5x the Richardson estimate at n = 256
+    (measured after the fix: |Δη| = 3.3e-6 against an estimate of 6.2e-5 at n = 256,
+    8e-8 against 1.7e-5 at n = 512)."""
+    from waveoptics import Grid
+    from waveoptics.apertures import hexagonal_segmented
+
+    lam, z, s = 1.06e-6, 1e9, 400.0
+    centers = hexagonal_segmented(Grid(64, 80.0), diameter=4000.0, segment_size=s, gap=1.0).centers
+    piston = np.random.default_rng(3).normal(0.0, 80e-9, len(centers))
+    ref = _segmented_eta_reference(centers, s, piston, wavelength=lam, z=z, sail_diameter=2.0)
+    res = transfer_efficiency_2d(z, wavelength=lam, sail_diameter=2.0, aperture_diameter=4000.0,
+                                 aperture="hexagonal", segment_size=s, gap=1.0, piston=piston, n=n)
+    assert abs(res.eta - ref) <= res.eta_error
+    assert abs(res.eta - ref) > 1e-3 * res.eta_error  # the estimate is not absurdly loose either
+
+
+def test_two_d_refusal_names_an_n_that_is_accepted_including_its_half_grid():
+    """At 1e7 m the 64-sample grid cannot carry the sail window (alias-free period λz/dx)
+    and n/2 would be refused too: the message names n, and that n is accepted, with η
+    within its error of the Hankel path (Goodman eq. 4-17 via the Hankel transform)."""
+    kw = dict(wavelength=1.06e-6, sail_diameter=2.0, aperture_diameter=4000.0)
+    with pytest.raises(SamplingError, match=r"with n = 64.*use n >= \d+") as e:
+        transfer_efficiency_2d(1e7, n=64, n_out=3120, **kw)
+    res = transfer_efficiency_2d(1e7, n=e.value.suggestion["n"], n_out=3120, **kw)
+    ref = transfer_efficiency(1e7, method="hankel", **kw).eta
+    assert abs(res.eta - ref) <= res.eta_error
