@@ -78,6 +78,7 @@ __all__ = [
     "screens_from_model",
     "subpixel_variance",
     "expected_filtered_variance",
+    "expected_filtered_covariance",
     "start_strip_model",
     "extruded_covariance",
     "extruded_structure_function",
@@ -520,20 +521,26 @@ def expected_filtered_variance(model: ScreenModel, weights, q=8) -> np.ndarray:
     Schmidt (2010) §9.3 (FFT screens); Paulson, Wu & Davis (2019) (in-cell draws).
     """
     w = np.asarray(weights, dtype=float)
-    if w.shape[-2:] != (model.n, model.n):
-        raise ValueError(f"weights must have shape (..., {model.n}, {model.n}), got {w.shape}")
-    lattice = np.sum(model.lattice_weights * np.abs(np.fft.fft2(w)) ** 2, axis=(-2, -1))
+    flat = w.reshape((-1,) + w.shape[-2:])
+    return np.array([expected_filtered_covariance(model, wi[None], q)[0, 0] for wi in flat]).reshape(w.shape[:-2])
+
+
+def expected_filtered_covariance(model: ScreenModel, weights, q=8) -> np.ndarray:
+    """Exact E[(Σ w_a φ)(Σ w_b φ)] = Σ_k W_k Re[ŵ_a(f_k) ŵ_b(f_k)*] for K weight maps (K, n, n),
+    shape (K, K) (see :func:`expected_filtered_variance`). For segment averages w_i,
+    C_ii + C_jj − 2 C_ij is the expected piston structure function of the screens."""
+    w = np.asarray(weights, dtype=float)
+    if w.ndim != 3 or w.shape[-2:] != (model.n, model.n):
+        raise ValueError(f"weights must have shape (K, {model.n}, {model.n}), got {w.shape}")
+    F = np.fft.fft2(w).reshape(len(w), -1)
+    C = ((F * model.lattice_weights.ravel()) @ F.conj().T).real
     fx, fy, cw = _low_order_nodes(model, q)
-    if not cw.size:
-        return lattice
-    flat = w.reshape(-1, model.n, model.n)
-    out = np.empty(len(flat))
-    for i, wi in enumerate(flat):
-        iy, ix = np.nonzero(wi)
-        x, y = ix * model.dx, iy * model.dx
-        hat = np.exp(-2j * np.pi * (np.outer(fx, x) + np.outer(fy, y))) @ wi[iy, ix]
-        out[i] = np.sum(cw * np.abs(hat) ** 2)
-    return lattice + out.reshape(w.shape[:-2])
+    if cw.size:
+        iy, ix = np.nonzero(np.any(w != 0, axis=0))
+        E = np.exp(-2j * np.pi * (np.outer(fx, ix) + np.outer(fy, iy)) * model.dx)
+        H = w[:, iy, ix] @ E.T                                   # (K, nodes)
+        C = C + ((H * cw) @ H.conj().T).real
+    return C
 
 
 def structure_function_estimate(screens, lags, axis=-1):

@@ -66,19 +66,26 @@ def _pairs(centers, dist):
     return np.nonzero(np.isclose(r, dist))
 
 
+def _pair_mean_and_se(p, i, j):
+    """Mean over draws of the pair-averaged (p_i − p_j)² and its standard error (draws are
+    independent; pairs inside one draw are not)."""
+    v = ((p[:, i] - p[:, j]) ** 2).mean(axis=1)
+    return v.mean(), v.std(ddof=1) / math.sqrt(len(v))
+
+
 def test_lattice_draws_match_piston_structure_function_kolmogorov():
-    """Segment pistons drawn on the lattice (FFT + randomised low-order cells) vs the
-    quadrature D_p for Kolmogorov turbulence, 19 segments, 3000 draws. The per-draw
-    relative std of the pair-averaged D_p is ~0.75 (large scales dominate), so the
-    standard error is ~1.4 %; ±6 % is > 4 SE. A plain FFT lattice draw would be
-    25-40 % low (checked below), so the test resolves the low-order treatment."""
+    """Segment pistons drawn on the lattice (FFT + randomised low-order cells, whose mean is
+    the G = 0 cell integral: Paulson et al. 2019) vs the quadrature D_p for Kolmogorov
+    turbulence, 19 segments, 3000 draws, two-sided within 4 SE (SE ~1.4 %). A plain FFT
+    lattice draw would be 25-40 % low (checked below), so the test resolves the
+    low-order treatment."""
     c = sg.hexagonal_lattice(2, 1.0)
     rng = np.random.default_rng(20261213)
     p = sg.segment_draws(c, 1.0, 0.3, np.inf, rng, wavelength=2 * np.pi, count=3000)[..., 0]
     for dist, vec in [(1.0, (1.0, 0.0)), (SQ3, (0.0, SQ3)), (2.0, (2.0, 0.0))]:
-        i, j = _pairs(c, dist)
-        meas = np.mean((p[:, i] - p[:, j]) ** 2)
-        assert meas == pytest.approx(float(sg.piston_structure_function(np.array(vec), 1.0, 0.3)), rel=0.06)
+        mean, se = _pair_mean_and_se(p, *_pairs(c, dist))
+        model = float(sg.piston_structure_function(np.array(vec), 1.0, 0.3))
+        assert abs(mean - model) < 4 * se, (dist, mean / model, se / model)
     plain = sg.lattice_structure_function(sg.Lattice(1.0), (16, 16), np.array([[1, 0]]), 1.0, 0.3)
     assert plain[0] < 0.8 * float(sg.piston_structure_function(np.array([1.0, 0.0]), 1.0, 0.3))
 
@@ -92,26 +99,32 @@ def test_plain_lattice_spectrum_is_exact_for_finite_outer_scale():
     assert np.allclose(sg.lattice_structure_function(lat, (64, 64), nn, 1.0, 0.3, 20.0), q, rtol=1e-4)
 
 
-def test_piston_structure_function_matches_r0_resolved_screens():
-    """Segment pistons from r0-resolved von Kármán screens (atmosphere.screens,
+def test_r0_resolved_screen_pistons_match_their_exact_expectation():
+    """Segment pistons from r0-resolved von Kármán screens (atmosphere.screens "sampled",
     64² pixels of 1 cm, r0 = 2.5 cm, L0 = 10 m, 600 screens) averaged over the 19
-    hexagons (8 px flat-to-flat, exact pixel area weights) vs the quadrature D_p
-    with the exact hexagon filter. Standard error of the pair-averaged mean over
-    600 screens is 2.2-3.4 % (per-screen relative std 0.55-0.8); ±12 % is >= 3.5 SE
-    at every separation (the screens' own bias is A1's, < 5 % here)."""
+    hexagons (exact pixel area weights w_i). Their exact mean is
+    Σ_k W_k |ŵ_i(f_k) − ŵ_j(f_k)|² over the frequencies the screens sample
+    (screens.expected_filtered_covariance): 0.997-0.999 of the hexagon-filter quadrature
+    D_p (pixelised hexagons, no power above Nyquist; asserted within 0.5 %), and the
+    measured mean matches it two-sided within 4 SE (SE 2.2-3.4 %). The validation
+    case's "0.94-0.96 in every row" at 200 screens is one fluctuation: all separations
+    come from the same screens, so the rows move together."""
     n, dx, s, r0, L0 = 64, 0.01, 0.08, 0.025, 10.0
     c = sg.hexagonal_lattice(2, s)
     x = (np.arange(n) - n / 2) * dx
     X, Y = np.meshgrid(x, x)
     W = sg.segment_weights(X, Y, c, s)
     W /= W.sum(axis=(1, 2), keepdims=True)
-    ph = screens.phase_screens(n, dx, r0, np.random.default_rng(7), count=600, L0=L0)
-    P = np.einsum("knm,snm->sk", W, ph)
+    model = screens.screen_model(n, dx, r0, L0=L0)
+    C = screens.expected_filtered_covariance(model, W)
+    P = np.einsum("knm,snm->sk", W, screens.screens_from_model(model, np.random.default_rng(7), 600))
     for dist in (s, SQ3 * s, 2 * s, 3 * s):
         i, j = _pairs(c, dist)
-        meas = np.mean((P[:, i] - P[:, j]) ** 2)
-        model = float(sg.piston_structure_function(np.array([dist, 0.0]), s, r0, L0))
-        assert meas == pytest.approx(model, rel=0.12), dist / s
+        exact = np.mean(C[i, i] + C[j, j] - 2 * C[i, j])
+        quad = float(sg.piston_structure_function(np.array([dist, 0.0]), s, r0, L0))
+        assert exact == pytest.approx(quad, rel=5e-3), dist / s
+        mean, se = _pair_mean_and_se(P, i, j)
+        assert abs(mean - exact) < 4 * se, (dist / s, mean / exact, se / exact)
 
 
 def test_segment_errors_ao_bookkeeping():

@@ -76,21 +76,34 @@ def _screens_section(result, out_dir, quick):
 
 
 def _extrusion_section(result, quick):
-    n, count = (32, 100) if quick else (32, 400)
+    n, count = (16, 200) if quick else (16, 800)
+    rows = []
     for L0 in (100.0, 1e4):
         rng = np.random.default_rng([9, int(L0), int(quick)])
         ext = screens.extruder(n, DX, R0, L0=L0)
         ribbon = screens.extrude(ext, screens.start_strip(ext, rng, count=count), rng, rows=12 * n,
                                  keep_all=True)[:, -10 * n:]
-        lags = np.array([n, 2 * n, 4 * n, 8 * n])
+        lags = np.array([1, n, 2 * n, 4 * n, 8 * n])
         d = screens.structure_function_estimate(ribbon, lags, axis=-2)
         mean, se = d.mean(0), d.std(0, ddof=1) / math.sqrt(count)
+        exact = screens.extruded_structure_function(ext, lags, rows=12 * n, keep=10 * n)
         theory = spectra.structure_function(lags * DX, R0, L0)
-        for k, w in enumerate((1, 2, 4, 8)):
+        for k, w in enumerate(("1 px", "1 width", "2 widths", "4 widths", "8 widths")):
             result.checks.append(check_close(
-                f"extruded screen (32 px wide), L0 = {L0:g} m: along-flow D at {w} widths",
-                mean[k], theory[k], Z * se[k], source=VK + "; Assémat et al. 2006, Fried & Clark 2008",
+                f"extruded screen ({n} px wide), L0 = {L0:g} m: along-flow D at {w} vs its exact expectation",
+                mean[k], exact[k], Z * se[k],
+                source="covariance of X = A Z + B ξ propagated from the start strip's exact covariance "
+                       "(Assémat et al. 2006; screens.extruded_structure_function)",
                 why=f"{SE_WHY} ({count} ribbons of 10 widths, all rows extruded)", unit="rad²"))
+            rows.append([f"{L0:g}", w, f"{exact[k] / theory[k]:.4f}",
+                         f"{mean[k] / theory[k]:.3f} ± {se[k] / theory[k]:.3f}"])
+    result.tables.append(("Extruded ribbons: exact expectation / von Kármán and measured / von Kármán ± SE",
+                          ["L0 [m]", "lag", "exact / theory", "measured / theory"], rows))
+    result.notes.append("Extrusion: the exact expectation is von Kármán to < 0.1 % up to the stencil's history "
+                        "(4 widths) and 2-3 % low at 8 widths, where only the sparse Fried & Clark rows remember. "
+                        "At 8 widths a 10-width ribbon gives one ribbon's estimate a relative spread ~1.3 (SE 9-13 % "
+                        "for 100-200 ribbons), so the earlier check against theory at 4 SE accepted readings as "
+                        "low as 573 vs 864 rad²; the checks now compare with the exact expectation.")
 
 
 def _shift_section(result):

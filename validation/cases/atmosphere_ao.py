@@ -135,27 +135,38 @@ def _segment_section(result, out_dir, quick):
     dists = np.array([1.0, math.sqrt(3), 2.0, math.sqrt(7), 3.0, 2 * math.sqrt(3), math.sqrt(13), 4.0]) * s
     dists = np.array([d for d in dists if len(_pairs(c, d)[0])])
     model = segments.piston_structure_function(np.stack([dists, 0 * dists], -1), s, r0, L0)
-    meas = {}
+    C = screens.expected_filtered_covariance(screens.screen_model(n, dx, r0, L0=L0), W)
+    screen_exact = np.array([np.mean(C[i, i] + C[j, j] - 2 * C[i, j]) for i, j in (_pairs(c, d) for d in dists)])
+    expect = {"r0-resolved screens": (screen_exact, "exact mean of the screens' pixel-weighted pistons, "
+                                                    "Σ W_k |ŵ_i − ŵ_j|² over the sampled frequencies"),
+              "lattice draws": (model, "D_p = 2∫Φ|Ŝ_hex|²(1 − cos 2πf·d) d²f (the draws' mean by construction)")}
+    meas, per_draw = {}, {}
     for label, data in (("r0-resolved screens", P), ("lattice draws", Q)):
-        m, e = [], []
-        for d in dists:
-            i, j = _pairs(c, d)
-            v = ((data[:, i] - data[:, j]) ** 2).mean(1)
-            m.append(v.mean())
-            e.append(v.std(ddof=1) / math.sqrt(len(v)))
-        meas[label] = (np.array(m), np.array(e))
-        for d, mm, ee, ref in zip(dists, m, e, model):
+        v = np.stack([((data[:, i] - data[:, j]) ** 2).mean(1) for i, j in (_pairs(c, d) for d in dists)], 1)
+        per_draw[label] = v
+        m, e = v.mean(0), v.std(0, ddof=1) / math.sqrt(len(v))
+        meas[label] = (m, e)
+        ref_all, src = expect[label]
+        for d, mm, ee, ref in zip(dists, m, e, ref_all):
             result.checks.append(check_close(
-                f"segment piston D_p at {d / s:.3f} pitches: {label} vs hexagon-filter quadrature", mm, ref,
-                Z * ee + (0.05 * ref if label.startswith("r0") else 0.0),
-                source="D_p = 2∫Φ|Ŝ_hex|²(1 − cos 2πf·d) d²f, von Kármán L0 = 10 m",
-                why=SE_WHY + (" + 5 % for the screen generator's own bias (issue 5 goal band)"
-                              if label.startswith("r0") else ""), unit="rad²"))
+                f"segment piston D_p at {d / s:.3f} pitches: {label} vs its exact expectation", mm, ref, Z * ee,
+                source=src + ", von Kármán L0 = 10 m", why=SE_WHY, unit="rad²"))
+    for d, ref, ex in zip(dists, model, screen_exact):
+        result.checks.append(check_close(
+            f"exact screen-piston expectation / hexagon quadrature at {d / s:.3f} pitches", ex / ref, 1.0, 5e-3,
+            source="expected_filtered_covariance vs piston_structure_function (independent quadratures)",
+            why="pixelised hexagons and no power above Nyquist: derived 0.997-0.999; no sampling error"))
     (ms, es), (mq, eq) = meas["r0-resolved screens"], meas["lattice draws"]
     result.tables.append(("Segment piston D_p: measured / model ± SE (19 hexagons, von Kármán L0 = 10 m)",
-                          ["d / pitch", "model [rad²]", "r0-resolved screens", "lattice draws"],
-                          [[f"{d / s:.3f}", f"{ref:.2f}", f"{a / ref:.3f} ± {b / ref:.3f}", f"{c2 / ref:.3f} ± {e2 / ref:.3f}"]
-                           for d, ref, a, b, c2, e2 in zip(dists, model, ms, es, mq, eq)]))
+                          ["d / pitch", "model [rad²]", "screens: exact / model", "r0-resolved screens",
+                           "lattice draws"],
+                          [[f"{d / s:.3f}", f"{ref:.2f}", f"{ex / ref:.4f}", f"{a / ref:.3f} ± {b / ref:.3f}",
+                            f"{c2 / ref:.3f} ± {e2 / ref:.3f}"]
+                           for d, ref, ex, a, b, c2, e2 in zip(dists, model, screen_exact, ms, es, mq, eq)]))
+    rho = np.corrcoef(per_draw["lattice draws"].T)
+    result.notes.append(f"The rows of the D_p table are not independent: per-draw D_p at 1 and {dists[-1] / s:.2f} "
+                        f"pitches correlate at {rho[0, -1]:.2f} (lattice draws), so a low fluctuation (e.g. 0.94-0.96 "
+                        "at 200 screens / 600 draws) shows in every row at once.")
     plain = segments.lattice_structure_function(segments.Lattice(s), (16, 16), np.array([[1, 0]]), s, r0)
     kol = float(segments.piston_structure_function(np.array([s, 0.0]), s, r0))
     result.notes.append(f"Kolmogorov, nearest neighbour: a plain FFT lattice draw (16² patch) gives "
