@@ -350,12 +350,8 @@ def _require_resolved_2d(setup: _Setup, grid) -> None:
 
 def _source_2d(setup: _Setup, n: int) -> _Source2D:
     """The z-independent part of the 2-D source on an n x n grid (complex64)."""
-    from .grid import Grid
-
     a = setup.aperture_diameter / 2
-    seg = dict(setup.two_d).get("segment_size", 0.0) if setup.aperture == "hexagonal" else 0.0
-    # segments reach a + f/√3; the centred grid holds ((n - 1)//2 + 1/2) dx on its short side
-    grid = Grid((n, n), 1.01 * (a + seg / math.sqrt(3)) / ((n - 1) // 2 + 0.5))
+    grid = _grid_2d(setup, n)
     _require_resolved_2d(setup, grid)
     trans, t_complex = _transmission_2d(setup, grid)
     if setup.beam == "gaussian":
@@ -368,39 +364,98 @@ def _source_2d(setup: _Setup, n: int) -> _Source2D:
     return _Source2D(data, grid, nominal / laser)
 
 
+def _focus_2d(setup: _Setup, z: float) -> tuple:
+    """(reference curvature [1/m], residual chirp beta [rad]) of the source at distance z."""
+    a = setup.aperture_diameter / 2
+    beta = setup.residual_chirp(z)
+    return 2 * beta / (2 * np.pi / setup.wavelength * a * a) - 1 / z, beta  # beta = k a^2 (1/z + c)/2
+
+
 def _focused(setup: _Setup, src: _Source2D, z: float):
     """Field with the focus of distance z (residual chirp beta as the reference sphere)."""
     from .field import Field
 
-    a = setup.aperture_diameter / 2
-    beta = setup.residual_chirp(z)
-    curvature = 2 * beta / (2 * np.pi / setup.wavelength * a * a) - 1 / z  # beta = k a^2 (1/z + c)/2
+    curvature, beta = _focus_2d(setup, z)
     return Field._trusted(src.data, src.grid, setup.wavelength, curvature), beta
 
 
-def _sail_power_2d(setup: _Setup, field, z: float, n_out: int):
-    """Power inside the sail disk (area-weighted on the output window) and the plan."""
-    from .apertures import circular
-    from .plan import execute, plan_for_field
+def _grid_2d(setup: _Setup, n: int):
+    """The n x n source grid: segments reach a + f/√3, and the centred grid holds
+    ((n - 1)//2 + 1/2) dx on its short side."""
+    from .grid import Grid
+
+    return Grid((n, n), 1.01 * _glass_radius(setup) / ((n - 1) // 2 + 0.5))
+
+
+def _glass_radius(setup: _Setup) -> float:
+    seg = dict(setup.two_d).get("segment_size", 0.0) if setup.aperture == "hexagonal" else 0.0
+    return setup.aperture_diameter / 2 + seg / math.sqrt(3)
+
+
+def _sail_plan(setup: _Setup, grid, z: float, n_out: int):
+    """The plan onto the sail window, from the geometry alone (support: the glass radius
+    plus the corner of an edge pixel and the one-pixel margin of plan_for_field;
+    not band-limited: a hard-edged aperture)."""
+    from .plan import plan_propagation
 
     window = setup.sail_diameter * (1 + 4.0 / n_out)
-    plan = plan_for_field(field, z, window=window, window_dx=window / n_out)
+    d1 = min(2 * (_glass_radius(setup) + (1 + math.sqrt(0.5)) * grid.dx), grid.n * grid.dx * math.sqrt(2))
+    return plan_propagation(n=grid.n, dx=grid.dx, z=z, wavelength=setup.wavelength, source_diameter=d1,
+                            window=window, window_dx=window / n_out, curvature=_focus_2d(setup, z)[0],
+                            dtype="complex64")
+
+
+def _plans_2d(setup: _Setup, z: float, n: int, n_out: int) -> tuple:
+    """Plans of the three propagations of one 2-D eta — (n, n_out), (n/2, n_out), (n,
+    n_out/2) — or the refusal restated as the n / n_out that would be accepted."""
+    plans = []
+    for m, k in ((n, n_out), (n // 2, n_out), (n, n_out // 2)):
+        grid = _grid_2d(setup, m)
+        try:
+            plans.append(_sail_plan(setup, grid, z, k))
+        except SamplingError as e:
+            raise _restated(e, setup, grid, z, n, n_out, n // m) from e
+    return tuple(plans)
+
+
+def plan_transfer_efficiency_2d(z, *, wavelength, sail_diameter, aperture_diameter, beam="uniform",
+                                truncation=None, focus="sail", aperture="circular", **aperture_kw) -> tuple:
+    """The three propagation plans of :func:`transfer_efficiency_2d` at ``z`` (source at
+    n and n/2 onto n_out samples, source at n onto n_out/2), without building a field.
+
+    Raises the same :class:`SamplingError` as :func:`transfer_efficiency_2d` (its
+    ``suggestion`` holds the ``n`` and ``n_out`` that would be accepted).
+
+    Returns
+    -------
+    tuple of Plan
+    """
+    setup = _setup(wavelength, sail_diameter, aperture_diameter, beam, truncation, focus,
+                   aperture, dict(aperture_kw, method="2d"))
+    n, n_out = _sizes_2d(setup)
+    return _plans_2d(setup, positive(z, u.m, "z"), n, n_out)
+
+
+def _sizes_2d(setup: _Setup) -> tuple:
+    n, n_out = int(dict(setup.two_d).get("n", 1024)), int(dict(setup.two_d).get("n_out", 256))
+    if n < 32 or n % 4:
+        raise ParameterError(f"n must be a multiple of 4 and >= 32 (e.g. 1024), got {n}")
+    if n_out < 16 or n_out % 4:
+        raise ParameterError(f"n_out must be a multiple of 4 and >= 16 (e.g. 256), got {n_out}")
+    return n, n_out
+
+
+def _sail_power_2d(setup: _Setup, field, plan):
+    """Power inside the sail disk (area-weighted on the output window) and the field."""
+    from .apertures import circular
+    from .plan import execute
+
     out = execute(plan, field).field
     mask = circular(out.grid, setup.sail_diameter)
-    return float(np.sum(np.abs(out.data) ** 2 * mask)) * out.grid.dx**2, plan, out
+    return float(np.sum(np.abs(out.data) ** 2 * mask)) * out.grid.dx**2, out
 
 
-def _planned(setup: _Setup, field, z: float, n_out: int, n: int, factor: int):
-    """:func:`_sail_power_2d`, a refusal restated for the user's ``n`` and ``n_out`` (the
-    source grid is n/``factor``, the window n_out samples: the error estimate also
-    propagates the aperture sampled at n/2 and onto n_out/2)."""
-    try:
-        return _sail_power_2d(setup, field, z, n_out)
-    except SamplingError as e:
-        raise _restated(e, setup, field, z, n, n_out, factor) from e
-
-
-def _restated(e: SamplingError, setup: _Setup, field, z: float, n: int, n_out: int, factor: int) -> SamplingError:
+def _restated(e: SamplingError, setup: _Setup, grid, z: float, n: int, n_out: int, factor: int) -> SamplingError:
     """The planner's refusal as the n / n_out of the 2-D path that would be accepted."""
     sug = getattr(e, "suggestion", None)
     what = "" if factor == 1 else f" (the error estimate's second sampling, n/2 = {n // 2})"
@@ -410,7 +465,7 @@ def _restated(e: SamplingError, setup: _Setup, field, z: float, n: int, n_out: i
         err.suggestion = None
         return err
     # n/2 must meet what the refused grid needs, so n >= 2 x (the extent / the suggested pitch)
-    need = {"n": max(n, 4 * math.ceil(2 * math.ceil(field.grid.n * field.grid.dx / sug["dx"]) / 4))}
+    need = {"n": max(n, 4 * math.ceil(2 * math.ceil(grid.n * grid.dx / sug["dx"]) / 4))}
     if sug.get("window_dx"):
         window = setup.sail_diameter * (1 + 4.0 / n_out)
         need["n_out"] = max(n_out, 4 * math.ceil(2 * window / sug["window_dx"] / 4))
@@ -422,9 +477,7 @@ def _restated(e: SamplingError, setup: _Setup, field, z: float, n: int, n_out: i
 
 def _prepare_2d(setup: _Setup) -> tuple:
     """Sources at n and n/2 (built once per table)."""
-    n = int(dict(setup.two_d).get("n", 1024))
-    if n < 64 or n % 4:
-        raise ParameterError(f"n must be a multiple of 4 and >= 64 (e.g. 1024), got {n}")
+    n, _ = _sizes_2d(setup)
     return _source_2d(setup, n), _source_2d(setup, n // 2)
 
 
@@ -438,19 +491,24 @@ def _evaluate_2d(setup: _Setup, z: float, sources: tuple | None = None):
     is the error of the unextrapolated value (a bound for the extrapolated one when the
     convergence is clean).
     """
+    n, n_out = _sizes_2d(setup)
+    plan, plan_coarse, plan_half = _plans_2d(setup, z, n, n_out)  # refuse before any work
     fine_src, coarse_src = _prepare_2d(setup) if sources is None else sources
-    n, n_out = fine_src.grid.n, int(dict(setup.two_d).get("n_out", 256))
     trans = fine_src.transmission
     field, beta = _focused(setup, fine_src, z)
-    fine, plan, out = _planned(setup, field, z, n_out, n, 1)
-    coarse, _, _ = _planned(setup, _focused(setup, coarse_src, z)[0], z, n_out, n, 2)
-    half_out, _, _ = _planned(setup, field, z, n_out // 2, n, 1)
+    fine, out = _sail_power_2d(setup, field, plan)
+    coarse, out_coarse = _sail_power_2d(setup, _focused(setup, coarse_src, z)[0], plan_coarse)
+    half_out, _ = _sail_power_2d(setup, field, plan_half)
     d_n, d_out = fine - coarse, fine - half_out
+    irr_err = float(np.max(np.abs(np.abs(out.data) ** 2 - np.abs(out_coarse.data) ** 2)))
     eta = fine + d_n / 3.0 + d_out / 3.0
     err = (abs(d_n) + abs(d_out)) / 3.0
     alpha = float(parkin_alpha(z, setup.wavelength, setup.sail_diameter, setup.aperture_diameter))
     closed = float(parkin_efficiency(z, setup.wavelength, setup.sail_diameter, setup.aperture_diameter))
     plan_d = dict(plan.as_dict(), source_n=n, window_n=n_out, eta_unextrapolated=fine,
+                  irradiance_error_estimate=irr_err,
+                  irradiance_error="max |I(n) - I(n/2)| on the window [W/m^2 per W]: bounds the error of "
+                                   "the returned irradiance for any convergence order >= 1",
                   error_estimate="(|eta(n) - eta(n/2)| + |eta(n_out) - eta(n_out/2)|)/3 (Richardson, O(dx^2))")
     res = EfficiencyResult(z, alpha, eta, err, closed, trans, 1.0 - eta, beta,
                            METHOD_2D, n * n, plan_d)
