@@ -27,6 +27,7 @@ from scipy.interpolate import CubicSpline
 from ._units import positive, to_si
 from .closed_form import parkin_alpha, parkin_efficiency
 from .errors import ParameterError, SamplingError
+from .plan import _bytes as plan_bytes
 from .hankel import (RadialBeam, encircled_energy_curve, encircled_power, fresnel_intensity,
                      radial_beam, residual_chirp)
 
@@ -46,7 +47,7 @@ __all__ = [
 
 METHOD_HANKEL = "hankel-1d (Fresnel, Filon-Legendre in r^2, Lommel-kernel encircled power)"
 METHOD_2D = "2-d (waveoptics.plan: planned propagation of the sampled aperture, area-weighted sail disk)"
-_TWO_D_KEYS = ("segment_size", "gap", "obscuration", "piston", "tip", "tilt", "n", "n_out")
+_TWO_D_KEYS = ("segment_size", "gap", "obscuration", "piston", "tip", "tilt", "n", "n_out", "memory_budget")
 _AIRY_DIAMETER = 2 * 3.8317059702075125 / np.pi  # Airy-disk angular diameter [lambda/D] (2 j_{1,1}/pi)
 
 
@@ -402,12 +403,14 @@ def _sail_plan(setup: _Setup, grid, z: float, n_out: int):
     d1 = min(2 * (_glass_radius(setup) + (1 + math.sqrt(0.5)) * grid.dx), grid.n * grid.dx * math.sqrt(2))
     return plan_propagation(n=grid.n, dx=grid.dx, z=z, wavelength=setup.wavelength, source_diameter=d1,
                             window=window, window_dx=window / n_out, curvature=_focus_2d(setup, z)[0],
-                            dtype="complex64")
+                            dtype="complex64", memory_budget=dict(setup.two_d).get("memory_budget", "4 GiB"))
 
 
 def _plans_2d(setup: _Setup, z: float, n: int, n_out: int) -> tuple:
     """Plans of the three propagations of one 2-D eta — (n, n_out), (n/2, n_out), (n,
     n_out/2) — or the refusal restated as the n / n_out that would be accepted."""
+    if n < _N_MIN_2D:
+        raise _too_coarse(setup, z, n, n_out)
     plans = []
     for m, k in ((n, n_out), (n // 2, n_out), (n, n_out // 2)):
         grid = _grid_2d(setup, m)
@@ -416,6 +419,23 @@ def _plans_2d(setup: _Setup, z: float, n: int, n_out: int) -> tuple:
         except SamplingError as e:
             raise _restated(e, setup, grid, z, n, n_out, n // m) from e
     return tuple(plans)
+
+
+_N_MIN_2D = 64  # measured: at n = 32 (16 px across the aperture at n/2) |Δ| under-bounds the error by 9 %
+
+
+def _too_coarse(setup: _Setup, z: float, n: int, n_out: int) -> SamplingError:
+    """Refusal of n < 64, naming the n (>= 64) that the planner accepts at z."""
+    try:
+        _plans_2d(setup, z, _N_MIN_2D, n_out)
+        need, more = {"n": _N_MIN_2D}, ""
+    except SamplingError as e:
+        need, more = dict(e.suggestion or {"n": _N_MIN_2D}), f" ({e})"
+    hint = ", ".join(f"{k} >= {v}" for k, v in need.items() if k != "memory_budget")
+    err = SamplingError(f"2-D eta at z = {z:.6g} m with n = {n}: too coarse for the error estimate, which also "
+                        f"samples the aperture at n/2 (at n = 32 it fell 9 % short of the error): use {hint}{more}")
+    err.suggestion = need
+    return err
 
 
 def plan_transfer_efficiency_2d(z, *, wavelength, sail_diameter, aperture_diameter, beam="uniform",
@@ -436,10 +456,23 @@ def plan_transfer_efficiency_2d(z, *, wavelength, sail_diameter, aperture_diamet
     return _plans_2d(setup, positive(z, u.m, "z"), n, n_out)
 
 
+def _memory_2d(setup: _Setup, z: float, need: dict) -> int:
+    """Largest peak memory [bytes] of the three plans with the sizes in ``need``."""
+    from dataclasses import replace
+
+    two_d = {**dict(setup.two_d), **need, "memory_budget": 2**62}
+    trial = replace(setup, two_d=tuple(sorted(two_d.items())))
+    n, n_out = _sizes_2d(trial)
+    try:
+        return max(p.memory_bytes for p in _plans_2d(trial, z, n, n_out))
+    except SamplingError:
+        return 0
+
+
 def _sizes_2d(setup: _Setup) -> tuple:
     n, n_out = int(dict(setup.two_d).get("n", 1024)), int(dict(setup.two_d).get("n_out", 256))
-    if n < 32 or n % 4:
-        raise ParameterError(f"n must be a multiple of 4 and >= 32 (e.g. 1024), got {n}")
+    if n % 4 or n < 4:
+        raise ParameterError(f"n must be a positive multiple of 4 (e.g. 1024), got {n}")
     if n_out < 16 or n_out % 4:
         raise ParameterError(f"n_out must be a multiple of 4 and >= 16 (e.g. 256), got {n_out}")
     return n, n_out
@@ -460,8 +493,7 @@ def _restated(e: SamplingError, setup: _Setup, grid, z: float, n: int, n_out: in
     sug = getattr(e, "suggestion", None)
     what = "" if factor == 1 else f" (the error estimate's second sampling, n/2 = {n // 2})"
     if sug is None:
-        err = SamplingError(f"2-D eta at z = {z:.6g} m with n = {n}, n_out = {n_out}{what}: no n fits the "
-                            f"memory budget ({e})")
+        err = SamplingError(f"2-D eta at z = {z:.6g} m with n = {n}, n_out = {n_out}{what}: no sampling fits ({e})")
         err.suggestion = None
         return err
     # n/2 must meet what the refused grid needs, so n >= 2 x (the extent / the suggested pitch)
@@ -469,8 +501,15 @@ def _restated(e: SamplingError, setup: _Setup, grid, z: float, n: int, n_out: in
     if sug.get("window_dx"):
         window = setup.sail_diameter * (1 + 4.0 / n_out)
         need["n_out"] = max(n_out, 4 * math.ceil(2 * window / sug["window_dx"] / 4))
-    hint = ", ".join(f"{k} >= {v}" for k, v in need.items())
-    err = SamplingError(f"2-D eta at z = {z:.6g} m with n = {n}, n_out = {n_out}{what}: use {hint} ({e})")
+    hint = "use " + ", ".join(f"{k} >= {v}" for k, v in need.items())
+    memory = _memory_2d(setup, z, need)
+    budget = dict(setup.two_d).get("memory_budget", "4 GiB")
+    if memory > plan_bytes(budget):
+        need["memory_budget"] = memory
+        hint += (f" (peak {memory / 2**30:.3g} GiB, over the memory budget: pass memory_budget"
+                 + (", or use method='hankel', exact for this circular aperture)" if setup.aperture != "hexagonal"
+                    else ")"))
+    err = SamplingError(f"2-D eta at z = {z:.6g} m with n = {n}, n_out = {n_out}{what}: {hint} ({e})")
     err.suggestion = need
     return err
 
@@ -487,9 +526,12 @@ def _evaluate_2d(setup: _Setup, z: float, sources: tuple | None = None):
     Both the aperture's pixel sampling (n) and the area-weighted sail-disk sum on the
     output window (n_out) converge as O(dx²) (sources module notes; midpoint rule with
     exact edge coverage), so eta = eta(n, n_out) + Δ_n/3 + Δ_out/3 with Δ_n = eta(n) −
-    eta(n/2) and Δ_out = eta(n_out) − eta(n_out/2); the error estimate |Δ_n|/3 + |Δ_out|/3
-    is the error of the unextrapolated value (a bound for the extrapolated one when the
-    convergence is clean).
+    eta(n/2) and Δ_out = eta(n_out) − eta(n_out/2). The reported error is |Δ_n| + |Δ_out|:
+    it bounds the error of the unextrapolated value for any convergence order p >= 1
+    (the error of eta(n) is |Δ|/(2^p − 1)), so it also holds on coarse grids where the
+    convergence is not yet at its asymptotic second order. |Δ|/3, the asymptotic
+    estimate, was 2.3x too small at n = 32 (1 km aperture, 31 pixels across, at 1e11 m;
+    tests/waveoptics/test_trust_property.py).
     """
     n, n_out = _sizes_2d(setup)
     plan, plan_coarse, plan_half = _plans_2d(setup, z, n, n_out)  # refuse before any work
@@ -502,14 +544,15 @@ def _evaluate_2d(setup: _Setup, z: float, sources: tuple | None = None):
     d_n, d_out = fine - coarse, fine - half_out
     irr_err = float(np.max(np.abs(np.abs(out.data) ** 2 - np.abs(out_coarse.data) ** 2)))
     eta = fine + d_n / 3.0 + d_out / 3.0
-    err = (abs(d_n) + abs(d_out)) / 3.0
+    err = abs(d_n) + abs(d_out)  # bounds the error for any convergence order >= 1 (see docstring)
     alpha = float(parkin_alpha(z, setup.wavelength, setup.sail_diameter, setup.aperture_diameter))
     closed = float(parkin_efficiency(z, setup.wavelength, setup.sail_diameter, setup.aperture_diameter))
     plan_d = dict(plan.as_dict(), source_n=n, window_n=n_out, eta_unextrapolated=fine,
                   irradiance_error_estimate=irr_err,
                   irradiance_error="max |I(n) - I(n/2)| on the window [W/m^2 per W]: bounds the error of "
                                    "the returned irradiance for any convergence order >= 1",
-                  error_estimate="(|eta(n) - eta(n/2)| + |eta(n_out) - eta(n_out/2)|)/3 (Richardson, O(dx^2))")
+                  error_estimate="|eta(n) - eta(n/2)| + |eta(n_out) - eta(n_out/2)|: bounds the "
+                                 "error of eta(n, n_out) for any convergence order >= 1")
     res = EfficiencyResult(z, alpha, eta, err, closed, trans, 1.0 - eta, beta,
                            METHOD_2D, n * n, plan_d)
     return res, out
@@ -530,8 +573,10 @@ def transfer_efficiency_2d(z, *, wavelength, sail_diameter, aperture_diameter, b
     matrix-Fourier-transform cost; rounding ~1e-7 in eta, far below the sampling error).
     Both the aperture sampling and the sail-disk sum converge as O(dx²), so the result
     is Richardson-extrapolated in n (from n/2) and in n_out (from n_out/2), and the error
-    estimate is the size of the two corrections (the error of the unextrapolated value;
-    the extrapolated one is better when convergence is clean).
+    estimate |eta(n) − eta(n/2)| + |eta(n_out) − eta(n_out/2)| bounds the error of the
+    unextrapolated value for any convergence order >= 1 (the extrapolated one is better
+    when convergence is clean). ``plan["irradiance_error_estimate"]`` is the same bound
+    for the returned irradiance, max |I(n) − I(n/2)| over the window.
 
     Returns
     -------

@@ -523,7 +523,9 @@ def _refusal(message: str, suggestion) -> SamplingError:
     """SamplingError whose ``suggestion`` ({"n", "dx", "method"} or None) is a source
     sampling with the same grid extent that the planner accepts."""
     if suggestion is not None:
-        message += (f" -- suggestion: N = {suggestion['n']}, dx = {suggestion['dx']:.6g} m (source grid "
+        over = (f" needing {suggestion['memory_bytes'] / 2**30:.3g} GiB: raise memory_budget to that"
+                if suggestion["over_budget"] else "")
+        message += (f" -- suggestion{over}: N = {suggestion['n']}, dx = {suggestion['dx']:.6g} m (source grid "
                     f"{suggestion['n'] * suggestion['dx']:.6g} m wide)"
                     + (f", window_dx = {suggestion['window_dx']:.6g} m" if suggestion.get("window_dx") else "")
                     + f" fits with {suggestion['method']}")
@@ -534,22 +536,26 @@ def _refusal(message: str, suggestion) -> SamplingError:
 
 def _suggest(p: _Problem):
     """The cheapest finer sampling (same source extent; finer output pitch where the
-    request fixed it) that some method accepts: {"n", "dx", "window_dx", "method"}."""
-    best = None
+    request fixed it) that some method accepts: {"n", "dx", "window_dx", "method",
+    "memory_bytes", "over_budget"}. When every such sampling exceeds the memory budget,
+    the cheapest one is returned with ``over_budget`` True (raise ``memory_budget`` to
+    that many bytes to have it accepted)."""
+    found = []
     for name in ("angular-spectrum", "zoom-fresnel", "fresnel-ir"):
         q = p
         for _ in range(4):
-            _, cons, steps, cost, _ = next(c for c in _candidates(q) if c[0] == name)
-            bad = [c for c in cons if not c["satisfied"]]
+            _, cons, steps, cost, mem = next(c for c in _candidates(q) if c[0] == name)
+            bad = [c for c in cons if not c["satisfied"] and "peak memory" not in c["name"]]
             if not bad and steps:
-                if q is not p and (best is None or cost < best[0]):
+                if q is not p or mem > p.budget:
                     changed = q.window_dx if q.window_dx != p.window_dx else None
-                    best = (cost, {"n": q.n, "dx": q.dx, "window_dx": changed, "method": name})
+                    found.append((mem > p.budget, cost, {"n": q.n, "dx": q.dx, "window_dx": changed, "method": name,
+                                                         "memory_bytes": int(mem), "over_budget": mem > p.budget}))
                 break
             if any(not {"need_dx", "need_n", "need_window_dx"} & set(c) for c in bad):
                 break
             q = _refined(q, bad)
-    return None if best is None else best[1]
+    return min(found, key=lambda t: t[:2])[2] if found else None
 
 
 def _refined(q: _Problem, bad) -> _Problem:
