@@ -9,6 +9,7 @@ import pytest
 from validation.analytic import against_reference_sphere, gaussian_beam, relative_l2
 from waveoptics import Field, Grid, ParameterError, SamplingError
 from waveoptics.plan import absorbing_boundary, execute, plan_for_field, plan_propagation
+from waveoptics.propagators import angular_spectrum
 
 WAVELENGTH = 1.064e-6
 
@@ -134,3 +135,55 @@ def test_absorbing_boundary_is_transparent_in_the_centre_and_opaque_at_the_edge(
     assert sg[64, 64 + 13] == pytest.approx(1.0, abs=1e-8)
     assert sg[64, 0] == pytest.approx(math.exp(-((64 / (0.47 * 128)) ** 16)), rel=1e-12)
     assert sg[0, 0] < 1e-10 and sg.max() <= 1.0
+
+
+def _grating(periods=16, samples=32, wavelength=WAVELENGTH, period=2e-4):
+    """Binary amplitude grating, 50 % duty, ``periods`` periods on the grid."""
+    n = periods * samples
+    g = Grid(n, period / samples)
+    t = ((np.arange(n) % samples) < samples // 2).astype(float)
+    return Field(np.broadcast_to(t, (n, n)), g, wavelength)
+
+
+def _modal_reference(field, z):
+    """Exact propagation of a periodic field as its sum of diffraction orders
+    U = Σ c_m exp(2πi f_m·x) exp(ikz√(1 − λ²|f_m|²)) (Goodman §4.2.3), each order's
+    coefficient by a direct (matrix) DFT, not the FFT; evanescent orders dropped."""
+    n, dx, lam = field.grid.n, field.grid.dx, field.wavelength
+    x = np.arange(n)
+    dft = np.exp(-2j * np.pi * np.outer(x, x) / n)
+    c = dft @ field.data @ dft.T / n**2
+    f = np.fft.fftfreq(n, dx)
+    s = (lam * f[:, None]) ** 2 + (lam * f[None, :]) ** 2
+    h = np.where(s < 1, np.exp(2j * np.pi / lam * z * np.sqrt(np.maximum(1 - s, 0))), 0)
+    return np.conj(dft) @ (c * h) @ np.conj(dft).T
+
+
+def test_periodic_plan_keeps_every_diffraction_order_of_a_grating_at_its_talbot_distance():
+    """16-period binary grating at the Talbot distance 2p²/λ: the plan for a periodic
+    field (no band limit, no padding) equals the exact sum of diffraction orders to
+    rounding, while the default band-limited angular spectrum, right for an isolated
+    source, deletes true orders (max |ΔU| = 0.2, issue 10 item 6)."""
+    src = _grating()
+    z = 2 * (2e-4) ** 2 / WAVELENGTH
+    plan = plan_propagation(n=src.grid.n, dx=src.grid.dx, z=z, wavelength=WAVELENGTH, periodic=True)
+    assert [(s.kind, s.band_limit, s.pad) for s in plan.steps] == [("angular-spectrum", False, 1)]
+    ref = _modal_reference(src, z)
+    out = execute(plan, src).field
+    assert np.abs(out.data - ref).max() < 1e-10  # measured 3.6e-11: rounding of the 512-point matrix DFT
+    banded = angular_spectrum(src, z)
+    assert np.abs(banded.data - ref).max() > 0.1
+
+
+def test_isolated_source_plans_check_that_the_band_limit_keeps_the_window_frequencies():
+    """Matsushima & Shimobaba 2009 eq. 13: the limit 1/(λ√((2z/L)² + 1)) must exceed the
+    highest frequency reaching the window; the planner lists the constraint and pads L
+    until it holds."""
+    plan = plan_propagation(n=256, dx=1e-4, z=5.0, wavelength=WAVELENGTH, source_diameter=5e-3, window=0.02,
+                            source_bandwidth=2000.0)
+    row = next(c for c in plan.constraints if "band limit" in c["name"])
+    pad = next(c for c in plan.constraints if "padding" in c["name"])["value"]
+    assert row["satisfied"]
+    f_need = min(2000.0, (5e-3 + 0.02) / (2 * WAVELENGTH * 5.0))
+    limit = 1 / (WAVELENGTH * math.hypot(2 * 5.0 / (pad * 256 * 1e-4), 1))
+    assert row["value"] == pytest.approx(f_need / limit, rel=1e-12) and f_need <= limit
