@@ -70,3 +70,25 @@ def square_aperture_error(n: int, z: float, wavelength: float = 1e-6):
     out = execute(plan, src).field
     ref = against_reference_sphere(rectangle_fresnel(out.grid, z, wavelength, half), out)
     return plan.steps[0].kind, relative_l2(out.data, ref)
+
+
+def segmented_eta_reference(centers, segment_size, piston, *, wavelength, z, sail_diameter):
+    """η of a focused hexagonal-segmented aperture with per-segment piston, independent of
+    the 2-D engine: Fraunhofer field U(ρ) = (A/λz) Ŝ(ρ/λz) Σ_j exp(i k p_j − 2πi c_j·ρ/λz)
+    with the analytic hexagon transform Ŝ (Lee & Mittra 1983, atmosphere.segments), its
+    power integrated over the sail disk by a 48 x 96 polar Gauss-Legendre rule."""
+    from numpy.polynomial.legendre import leggauss
+
+    from atmosphere.segments import segment_transform
+    from waveoptics.apertures import hexagon_area
+
+    x, w = leggauss(48)
+    r, wr = (x + 1) * sail_diameter / 4, w * sail_diameter / 4
+    th = np.arange(96) * 2 * np.pi / 96
+    fx = np.outer(r, np.cos(th)) / (wavelength * z)
+    fy = np.outer(r, np.sin(th)) / (wavelength * z)
+    area = hexagon_area(segment_size)
+    phasor = np.exp(2j * np.pi * (piston[:, None, None] / wavelength - centers[:, 0, None, None] * fx
+                                  - centers[:, 1, None, None] * fy)).sum(axis=0)
+    irradiance = np.abs(area / (wavelength * z) * segment_transform(fx, fy, segment_size) * phasor) ** 2
+    return float(np.sum(irradiance * (r * wr)[:, None]) * 2 * np.pi / 96) / (len(centers) * area)

@@ -457,16 +457,20 @@ def plan_transfer_efficiency_2d(z, *, wavelength, sail_diameter, aperture_diamet
 
 
 def _memory_2d(setup: _Setup, z: float, need: dict) -> int:
-    """Largest peak memory [bytes] of the three plans with the sizes in ``need``."""
+    """Largest peak memory [bytes] of the three plans with the sizes in ``need`` (plans
+    that are refused for another reason count 0; no restating, no recursion)."""
     from dataclasses import replace
 
     two_d = {**dict(setup.two_d), **need, "memory_budget": 2**62}
     trial = replace(setup, two_d=tuple(sorted(two_d.items())))
     n, n_out = _sizes_2d(trial)
-    try:
-        return max(p.memory_bytes for p in _plans_2d(trial, z, n, n_out))
-    except SamplingError:
-        return 0
+    memory = 0
+    for m, k in ((n, n_out), (n // 2, n_out), (n, n_out // 2)):
+        try:
+            memory = max(memory, _sail_plan(trial, _grid_2d(trial, m), z, k).memory_bytes)
+        except SamplingError:
+            pass
+    return memory
 
 
 def _sizes_2d(setup: _Setup) -> tuple:
@@ -497,11 +501,14 @@ def _restated(e: SamplingError, setup: _Setup, grid, z: float, n: int, n_out: in
         err.suggestion = None
         return err
     # n/2 must meet what the refused grid needs, so n >= 2 x (the extent / the suggested pitch)
-    need = {"n": max(n, 4 * math.ceil(2 * math.ceil(grid.n * grid.dx / sug["dx"]) / 4))}
-    if sug.get("window_dx"):
-        window = setup.sail_diameter * (1 + 4.0 / n_out)
-        need["n_out"] = max(n_out, 4 * math.ceil(2 * window / sug["window_dx"] / 4))
-    hint = "use " + ", ".join(f"{k} >= {v}" for k, v in need.items())
+    need = {"n": n}
+    if sug["dx"] < grid.dx * (1 - 1e-9):
+        need["n"] = max(n, 4 * math.ceil(2 * math.ceil(grid.n * grid.dx / sug["dx"]) / 4))
+    if sug.get("window_dx"):  # n_out/2 samples over the window D_s (1 + 4/(n_out/2)) at the suggested pitch
+        half = math.ceil(setup.sail_diameter / sug["window_dx"]) + 5
+        need["n_out"] = max(n_out, 4 * math.ceil(2 * half / 4))
+    now = {"n": n, "n_out": n_out}
+    hint = "use " + ", ".join(f"{k} >= {v}" for k, v in need.items() if v != now[k])
     memory = _memory_2d(setup, z, need)
     budget = dict(setup.two_d).get("memory_budget", "4 GiB")
     if memory > plan_bytes(budget):
@@ -841,4 +848,4 @@ def _table(setup: _Setup, nodes, results, spline, err) -> EfficiencyTable:
     coef = tuple(tuple(float(c) for c in spline.c[:, i]) for i in range(nodes.size - 1))
     params = dict(setup.parameters(), n_nodes=int(nodes.size))
     return EfficiencyTable(nodes, eta, eta_err, results[0].aperture_transmission, err,
-                           METHOD_HANKEL, params, tuple(float(x) for x in np.log(nodes)), coef)
+                           results[0].method, params, tuple(float(x) for x in np.log(nodes)), coef)

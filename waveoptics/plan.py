@@ -67,6 +67,11 @@ class Step:
     reason : which constraint selected this method.
     band_limit : angular-spectrum steps: apply the Matsushima–Shimobaba band limit
         (isolated sources; off for periodic fields, whose wrap-around is physical).
+    edge_error : relative amplitude error of the source's waves that reach the window,
+        from the pixel averaging of a hard-edged source: 1 − sinc(f dx) at the highest
+        source frequency f reaching the window (the area-weighted samples are the
+        aperture convolved with the pixel box; Schmidt 2010 §3). 0 for a source
+        band-limited on the grid.
     """
 
     kind: str
@@ -81,6 +86,7 @@ class Step:
     absorb: bool = False
     reason: str = ""
     band_limit: bool = True
+    edge_error: float = 0.0
 
     @property
     def pad(self) -> int:
@@ -114,6 +120,12 @@ class Plan:
         return Grid(last.n_out, last.dx_out)
 
     @property
+    def edge_error(self) -> float:
+        """Largest relative amplitude error of the hard-edged source's waves that reach
+        the window (see :class:`Step`); 0 for a band-limited source."""
+        return max(s.edge_error for s in self.steps)
+
+    @property
     def screen_grids(self) -> tuple:
         """Grid of each screen plane, in screen order (screens must be sampled on them)."""
         return tuple(Grid(s.n_out, s.dx_out) for s in self.steps if s.screen is not None)
@@ -124,6 +136,8 @@ class Plan:
         d["constraints"] = [dict(c) for c in self.constraints]
         d["output_dx"] = self.output_grid.dx
         d["output_n"] = self.output_grid.n
+        d["edge_error"] = self.edge_error
+        d["source_bandwidth"] = None if math.isinf(self.source_bandwidth) else self.source_bandwidth  # strict JSON
         return d
 
     def table(self) -> str:
@@ -141,7 +155,11 @@ class Plan:
                 f"{' (' + c['note'] + ')' if c.get('note') else ''}" for c in self.constraints]
         mem = (f"peak memory {self.memory_bytes / 2**20:.1f} MiB of budget "
                f"{self.memory_budget / 2**20:.0f} MiB; dtype {self.dtype}")
-        return "\n".join([head, *rows, "constraints:", *cons, mem])
+        band = ("source not band-limited on the grid (hard edges)" if self.source_bandwidth > 0.5 / self.dx
+                else f"source band limit {self.source_bandwidth:.4g} 1/m") + (", periodic" if self.periodic else "")
+        edge = (f"{band}; edge-wave amplitude error from pixel averaging 1 − sinc(f dx) at the highest "
+                f"frequency reaching the window: {self.edge_error:.3g}")
+        return "\n".join([head, *rows, "constraints:", *cons, edge, mem])
 
     __str__ = table
 
@@ -247,10 +265,12 @@ def _far_candidate(p: _Problem, kind: str):
     n2 = max(_even_ceil(p.window / dx2), 2)
     dx2 = p.window / n2 if p.window_dx is None else dx2  # the output window is exactly the request
     cons.append(_alias_constraint(p, kind, abs(c_res), n2 * dx2))
+    eps = _edge_error(p, abs(c_res) * (p.d1 / 2) / p.wavelength + (n2 * dx2 / 2) / (p.wavelength * abs(p.z)))
     if kind == "zoom-fresnel":
         cost = _mft_seconds(p.n, n2) + (p.n**2 * _EXP_S if c_res != 0 else 0.0)
         mem = p.itemsize * (2 * p.n**2 + 2 * p.n * n2 + n2**2)
-        step = Step(kind, p.z, p.n, n2, p.dx, dx2, 1.0, n2, reason="far field: chirp sampled, MFT onto window")
+        step = Step(kind, p.z, p.n, n2, p.dx, dx2, 1.0, n2, reason="far field: chirp sampled, MFT onto window",
+                    edge_error=eps)
         return cons, [step], cost, mem
     n_fft = _even_ceil(max(p.n, p.wavelength * abs(p.z) / (p.dx * dx2)))
     pad = int(math.ceil(n_fft / p.n))
@@ -259,7 +279,8 @@ def _far_candidate(p: _Problem, kind: str):
     extra = _resample_steps(p, n_fft, dx_ir)
     cost = _fft_seconds(n_fft) + n_fft**2 * (_EXP_S + 4 * _PASS_S) + _resample_seconds(extra)
     mem = p.itemsize * (p.n**2 + 2 * n_fft**2)
-    step = Step(kind, p.z, p.n, n_fft, p.dx, dx_ir, 1.0, n_fft, reason="far field: chirp sampled, one FFT")
+    step = Step(kind, p.z, p.n, n_fft, p.dx, dx_ir, 1.0, n_fft, reason="far field: chirp sampled, one FFT",
+                edge_error=eps)
     return cons, [step] + extra, cost, mem
 
 
@@ -310,7 +331,8 @@ def _near_candidate(p: _Problem):
     keep = min(n_fft, max(p.n, _even_ceil(win_e / p.dx)))
     mem = p.itemsize * (p.n**2 + 2 * n_fft**2)
     step = Step("angular-spectrum", p.z, p.n, n_fft, p.dx, abs(m) * p.dx, m, keep,
-                reason="near field: transfer function sampled" + (", grid rescaled by M" if m != 1 else ""))
+                reason="near field: transfer function sampled" + (", grid rescaled by M" if m != 1 else ""),
+                edge_error=_edge_error(p, f_need))
     extra = _resample_steps(p, keep, abs(m) * p.dx)
     cost = 2 * _fft_seconds(n_fft) + 4 * n_fft**2 * _PASS_S + _resample_seconds(extra)
     return cons, [step] + extra, cost, mem
@@ -327,6 +349,14 @@ def _reach_constraint(p: _Problem, z_e: float, win_e: float) -> dict:
     return _constraint("angular-spectrum: angles from the source rim to the window edge carried "
                        "(Schmidt §9.1 constraint 1: dx (D1 + D2/|M|) / (λ|z_e|))", value, 1.0,
                        f"need dx <= {dx_ok:.4g} m" if value > 1 + 1e-12 else "", need_dx=dx_ok)
+
+
+def _edge_error(p: _Problem, f: float) -> float:
+    """1 − sinc(f dx): amplitude error of a hard-edged source's frequency f [1/m] after the
+    pixel averaging of the area-weighted samples (0 for a band-limited source)."""
+    if not _hard_edged(p):
+        return 0.0
+    return float(1.0 - np.sinc(min(f, 0.5 / p.dx) * p.dx))
 
 
 def _hard_edged(p: _Problem) -> bool:

@@ -17,6 +17,7 @@ from waveoptics.efficiency import (
     transfer_efficiency,
     transfer_efficiency_2d,
 )
+from validation.analytic import segmented_eta_reference
 from waveoptics.prolate import prolate_concentration, slepian_c
 
 GEOM = dict(wavelength=1060e-9, sail_diameter=2.0, aperture_diameter=4000.0)
@@ -249,28 +250,6 @@ def test_prolate_bound_saturates_cheaply_at_large_c():
     assert prolate_concentration(20.0).eigenvalue <= near.eigenvalue + 1e-14  # eigh rounding ~5e-15
 
 
-def _segmented_eta_reference(centers, segment_size, piston, *, wavelength, z, sail_diameter):
-    """η of a focused hexagonal-segmented aperture with per-segment piston, independent of
-    the 2-D engine: Fraunhofer field U(ρ) = (A/λz) Ŝ(ρ/λz) Σ_j exp(i k p_j − 2πi c_j·ρ/λz)
-    with the analytic hexagon transform Ŝ (Lee & Mittra 1983, atmosphere.segments), its
-    power integrated over the sail disk by a 48 x 96 polar Gauss-Legendre rule."""
-    from numpy.polynomial.legendre import leggauss
-
-    from atmosphere.segments import segment_transform
-    from waveoptics.apertures import hexagon_area
-
-    x, w = leggauss(48)
-    r, wr = (x + 1) * sail_diameter / 4, w * sail_diameter / 4
-    th = np.arange(96) * 2 * np.pi / 96
-    fx = np.outer(r, np.cos(th)) / (wavelength * z)
-    fy = np.outer(r, np.sin(th)) / (wavelength * z)
-    area = hexagon_area(segment_size)
-    phasor = np.exp(2j * np.pi * (piston[:, None, None] / wavelength - centers[:, 0, None, None] * fx
-                                  - centers[:, 1, None, None] * fy)).sum(axis=0)
-    irradiance = np.abs(area / (wavelength * z) * segment_transform(fx, fy, segment_size) * phasor) ** 2
-    return float(np.sum(irradiance * (r * wr)[:, None]) * 2 * np.pi / 96) / (len(centers) * area)
-
-
 @pytest.mark.parametrize("n", [256, 512])
 def test_segmented_eta_with_piston_is_within_its_error_estimate_of_an_independent_reference(n):
     """85 hexagons of 400 m (1 m gaps) with 80 nm rms piston, focused at 1e9 m: the 2-D η
@@ -285,7 +264,7 @@ def test_segmented_eta_with_piston_is_within_its_error_estimate_of_an_independen
     lam, z, s = 1.06e-6, 1e9, 400.0
     centers = hexagonal_segmented(Grid(64, 80.0), diameter=4000.0, segment_size=s, gap=1.0).centers
     piston = np.random.default_rng(3).normal(0.0, 80e-9, len(centers))
-    ref = _segmented_eta_reference(centers, s, piston, wavelength=lam, z=z, sail_diameter=2.0)
+    ref = segmented_eta_reference(centers, s, piston, wavelength=lam, z=z, sail_diameter=2.0)
     res = transfer_efficiency_2d(z, wavelength=lam, sail_diameter=2.0, aperture_diameter=4000.0,
                                  aperture="hexagonal", segment_size=s, gap=1.0, piston=piston, n=n)
     assert abs(res.eta - ref) <= res.eta_error
@@ -302,3 +281,12 @@ def test_two_d_refusal_names_an_n_that_is_accepted_including_its_half_grid():
     res = transfer_efficiency_2d(1e7, n=e.value.suggestion["n"], n_out=3120, **kw)
     ref = transfer_efficiency(1e7, method="hankel", **kw).eta
     assert abs(res.eta - ref) <= res.eta_error
+
+
+def test_a_two_d_table_carries_the_two_d_method_label():
+    """The table's method is the method of its nodes (a 2-D table was labelled hankel-1d)."""
+    from waveoptics.efficiency import METHOD_2D
+
+    table = efficiency_table([4e9, 8e9], wavelength=1.06e-6, sail_diameter=2.0, aperture_diameter=4000.0,
+                             method="2d", n=128, tolerance=1e-2)
+    assert table.method == METHOD_2D
