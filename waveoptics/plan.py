@@ -33,10 +33,9 @@ constraint and the N or pitch that would satisfy it.
 import math
 from dataclasses import asdict, dataclass, field as dc_field, replace
 
-import astropy.units as u
 import numpy as np
 
-from ._units import positive, to_si
+from ._units import positive, to_bytes, to_si
 from .errors import ParameterError, SamplingError
 from .field import Field
 from .grid import Grid
@@ -306,8 +305,8 @@ def _near_candidate(p: _Problem):
     """Angular spectrum on the source pitch (rescaled by M), then resample to the window."""
     m = magnification(p.curvature, p.z)
     if abs(m) < 1e-9:
-        return [_constraint("angular-spectrum: 1/|M|, M = 1 + cz (z is the source's focus)",
-                            1 / max(abs(m), 1e-300), 1e9, "a transfer-function step cannot reach a focus")], \
+        return [_constraint("angular-spectrum: z at the source's focus (1 = yes)", 1.0, 0.0,
+                            f"|M| = |1 + cz| = {abs(m):.3g}: a transfer-function step cannot reach a focus")], \
             [], math.inf, 0
     if p.periodic:
         return _periodic_candidate(p, m)
@@ -411,24 +410,24 @@ def plan_propagation(*, n: int, dx, z, wavelength, source_diameter=None, window=
     ----------
     n : int
         Source grid side.
-    dx : float, str or Quantity
+    dx : float or Quantity
         Source pitch [m].
-    z : float, str or Quantity
+    z : float or Quantity
         Distance [m] (> 0).
-    wavelength : float, str or Quantity
+    wavelength : float or Quantity
         Wavelength [m].
-    source_diameter : float, str or Quantity, optional
+    source_diameter : float or Quantity, optional
         Diameter of the source's support [m] (default: the grid width).
-    window : float, str or Quantity, optional
+    window : float or Quantity, optional
         Side of the square observation window needed at z [m]. Default: the window
         that holds the propagated beam, |M| D1 + 2λz f_max (the source's footprint,
         rescaled, plus the reach of its highest frequency f_max); for a source that is
         not band-limited on the grid (hard edges) f_max is taken as min(1/(2dx),
         32/D1), the main diffraction lobes, and the light the edges scatter further
         out is reported as lost by :func:`execute`. Periodic fields: the grid width.
-    window_dx : float, str or Quantity, optional
+    window_dx : float or Quantity, optional
         Output pitch [m] (default: chosen from the constraints).
-    curvature : float, str or Quantity
+    curvature : float or Quantity
         Reference curvature of the source [1/m] (``Field.curvature``; −1/f focused).
     screen_z : sequence of float
         Distances [m] of phase-screen planes (0 < z_i <= z), applied in order.
@@ -469,7 +468,7 @@ def plan_propagation(*, n: int, dx, z, wavelength, source_diameter=None, window=
     """
     p = _problem(n, dx, z, wavelength, source_diameter, window, window_dx, curvature,
                  memory_budget, dtype, oversample, pad_max, n_min, source_bandwidth, periodic)
-    screen_z = tuple(sorted(to_si(s, u.m, "screen_z") for s in screen_z))
+    screen_z = tuple(sorted(to_si(s, "m", "screen_z") for s in screen_z))
     if any(s <= 0 or s > p.z for s in screen_z):
         raise ParameterError(f"screen_z must lie in (0, z = {p.z:.6g} m], got {screen_z}")
     if screen_z:
@@ -482,18 +481,18 @@ def _problem(n, dx, z, wavelength, d1, window, window_dx, curvature, budget, dty
              bandwidth=None, periodic=False):
     if int(n) != n or n < 2:
         raise ParameterError(f"n must be an integer >= 2, got {n!r}")
-    dx = positive(dx, u.m, "dx")
-    z = positive(z, u.m, "z")
-    wavelength = positive(wavelength, u.m, "wavelength")
-    d1 = n * dx if d1 is None else positive(d1, u.m, "source_diameter")
+    dx = positive(dx, "m", "dx")
+    z = positive(z, "m", "z")
+    wavelength = positive(wavelength, "m", "wavelength")
+    d1 = n * dx if d1 is None else positive(d1, "m", "source_diameter")
     if d1 > n * dx * math.sqrt(2) * (1 + 1e-9):
         raise ParameterError(f"source_diameter {d1:.6g} m exceeds the grid diagonal {n * dx * math.sqrt(2):.6g} m")
     bandwidth = math.inf if bandwidth is None or bandwidth == math.inf else positive(
-        bandwidth, 1 / u.m, "source_bandwidth")
-    curvature = to_si(curvature, 1 / u.m, "curvature")
+        bandwidth, "1/m", "source_bandwidth")
+    curvature = to_si(curvature, "1/m", "curvature")
     window = (_default_window(n, dx, d1, z, wavelength, curvature, bandwidth, periodic) if window is None
-              else positive(window, u.m, "window"))
-    window_dx = None if window_dx is None else positive(window_dx, u.m, "window_dx")
+              else positive(window, "m", "window"))
+    window_dx = None if window_dx is None else positive(window_dx, "m", "window_dx")
     if np.dtype(dtype) not in (np.complex64, np.complex128):
         raise ParameterError(f"dtype must be complex64 or complex128, got {dtype!r}")
     return _Problem(int(n), dx, d1, z, wavelength, curvature, window, window_dx, float(q),
@@ -509,16 +508,8 @@ def _default_window(n, dx, d1, z, wavelength, curvature, bandwidth, periodic) ->
 
 
 def _bytes(budget) -> int:
-    if isinstance(budget, (int, np.integer)):
-        value = int(budget)
-    else:
-        try:
-            value = int(u.Quantity(budget).to_value(u.byte))
-        except (TypeError, ValueError, u.UnitsError) as e:
-            raise ParameterError(f"memory_budget: cannot read {budget!r} as bytes (e.g. '4 GiB')") from e
-    if value <= 0:
-        raise ParameterError(f"memory_budget must be > 0, got {budget!r}")
-    return value
+    """The memory budget in bytes (int, Quantity, or text such as "4 GiB": _units.to_bytes)."""
+    return to_bytes(budget)
 
 
 def _candidates(p: _Problem):

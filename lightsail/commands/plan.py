@@ -19,13 +19,19 @@ def add_arguments(p) -> None:
     p.add_argument("--distance", required=True, type=positive_quantity("m", "--distance"), help="e.g. 1.9e8m")
     p.add_argument("--wavelength", required=True, type=positive_quantity("m", "--wavelength"), help="e.g. 1060nm")
     p.add_argument("--window", type=positive_quantity("m", "--window"), default=None,
-                   help="side of the observation window at the distance, e.g. 2m (default: the source grid)")
+                   help="side of the observation window at the distance, e.g. 2m (default: the window that holds "
+                        "the propagated beam, |M| D1 + 2 λ z f_max)")
     p.add_argument("--window-dx", type=positive_quantity("m", "--window-dx"), default=None,
                    help="output pitch (default: chosen from the constraints)")
     p.add_argument("--screen-z", type=positive_quantity("m", "--screen-z"), nargs="*", default=[],
                    help="distances of phase-screen planes")
     p.add_argument("--memory-budget", default="4 GiB", help="largest peak memory, e.g. '4 GiB'")
     p.add_argument("--dtype", choices=["complex128", "complex64"], default="complex128")
+    p.add_argument("--source-bandwidth", type=positive_quantity("1/m", "--source-bandwidth"), default=None,
+                   help="highest spatial frequency of the source per axis, e.g. 60/m (default: not band-limited, "
+                        "i.e. hard edges, so the rim waves must reach the window)")
+    p.add_argument("--periodic", action="store_true",
+                   help="the source is one period of a periodic field: no band limit, no padding")
     add_focus_arguments(p)
     p.add_argument("--json", action="store_true", help="print the plan as JSON")
 
@@ -42,6 +48,7 @@ def run(args) -> int:
     plan = plan_propagation(n=n, dx=args.dx, z=args.distance, wavelength=args.wavelength,
                             source_diameter=args.source_diameter, window=args.window, window_dx=args.window_dx,
                             curvature=curvature_from_args(args, args.source_diameter / 2),
-                            screen_z=args.screen_z, memory_budget=args.memory_budget, dtype=args.dtype)
+                            screen_z=args.screen_z, memory_budget=args.memory_budget, dtype=args.dtype,
+                            source_bandwidth=args.source_bandwidth, periodic=args.periodic)
     print(dumps_json(plan.as_dict()) if args.json else plan.table())
     return 0

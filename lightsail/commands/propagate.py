@@ -30,13 +30,30 @@ def add_arguments(p) -> None:
                    help="hexagon flat-to-flat width (hexagonal)")
     p.add_argument("--gap", type=quantity("m", "--gap"), default=0.0, help="gap between segments (hexagonal)")
     p.add_argument("--window", type=positive_quantity("m", "--window"), default=None,
-                   help="side of the observation window (default: the source grid)")
+                   help="side of the observation window (default: the window that holds the propagated beam, "
+                        "|M| D1 + 2 λ z f_max from the source's measured support and band limit)")
     p.add_argument("--window-dx", type=positive_quantity("m", "--window-dx"), default=None)
+    p.add_argument("--max-loss", type=_fraction, default=None,
+                   help="fail (exit 2) when more than this fraction of the power leaves the output window, e.g. "
+                        "1e-6 (default: warn on stderr above 1e-6)")
     p.add_argument("--memory-budget", default="4 GiB")
     add_focus_arguments(p)
     p.add_argument("--out", required=True, help="output .npz file")
     p.add_argument("--plot", default=None, help="irradiance image (PNG)")
     p.add_argument("--json", action="store_true", help="print the result summary as JSON")
+
+
+LOSS_WARNING = 1e-6  # fraction of the power: above it the loss is reported on stderr and in the result
+
+
+def _fraction(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise InputError(f"--max-loss must be a fraction in [0, 1), e.g. 1e-6, got {text!r}") from None
+    if not 0 <= value < 1:
+        raise InputError(f"--max-loss must be a fraction in [0, 1), e.g. 1e-6, got {text!r}")
+    return value
 
 
 def _transmission(args, grid):
@@ -56,7 +73,7 @@ def _transmission(args, grid):
     if args.segment_size is None:
         raise InputError("--aperture hexagonal needs --segment-size (flat-to-flat, e.g. 100m)")
     return apertures.hexagonal_segmented(grid, diameter=d, segment_size=args.segment_size, gap=args.gap,
-                                         obscuration=args.obscuration).transmission
+                                         obscuration=args.obscuration)  # from_aperture checks the segments
 
 
 def build_source(args):
@@ -71,12 +88,33 @@ def build_source(args):
     if args.source == "gaussian":
         if args.w0 is None:
             raise InputError("--source gaussian needs --w0 (1/e² intensity radius, e.g. 1cm)")
+        if args.aperture == "circular":  # the truncating aperture is checked resolved by gaussian()
+            return sources.gaussian(grid, args.wavelength, w0=args.w0, power=args.power,
+                                    aperture_diameter=args.aperture_diameter).replace(curvature=c)
         amp = sources.gaussian(grid, args.wavelength, w0=args.w0, power=args.power)
-        data = amp.data if t is None else amp.data * t
-        return amp.replace(data=data, curvature=c)
+        if t is None:
+            return amp.replace(curvature=c)
+        trans = getattr(t, "transmission", t)
+        sources.from_aperture(grid, args.wavelength, t)  # refuses an aperture (or segments) the grid does not resolve
+        return amp.replace(data=amp.data * trans, curvature=c)
     if t is None:
         raise InputError("--source flat-top needs an --aperture with --aperture-diameter")
     return sources.from_aperture(grid, args.wavelength, t, power=args.power).replace(curvature=c)
+
+
+def _loss_check(args, result, plan) -> str:
+    """Refuse a loss above --max-loss; return the warning printed (stderr) for one above 1e-6."""
+    import sys
+
+    lost = result.lost_fraction
+    text = (f"{lost:.3g} of the power left the {plan.window:.6g} m output window "
+            f"(absorbed {result.absorbed_fraction:.3g}, outside {result.outside_fraction:.3g})")
+    if args.max_loss is not None and lost > args.max_loss:
+        raise InputError(f"--max-loss {args.max_loss:g}: {text}; widen --window or raise --max-loss")
+    if lost <= LOSS_WARNING:
+        return ""
+    print(f"lightsail propagate: warning: {text}", file=sys.stderr)
+    return text
 
 
 def run(args) -> int:
@@ -90,6 +128,7 @@ def run(args) -> int:
     energy = {"power_in_w": result.power_in, "power_out_w": result.power_out,
               "lost_fraction": result.lost_fraction, "absorbed_fraction": result.absorbed_fraction,
               "outside_fraction": result.outside_fraction}
+    warning = _loss_check(args, result, plan)
     out = result.field
     meta = {"parameters": {k: v for k, v in vars(args).items() if not k.startswith("_")}, **provenance()}
     with atomic_path(args.out) as tmp:
@@ -104,7 +143,8 @@ def run(args) -> int:
             save_irradiance(out, tmp, title=f"irradiance at z = {args.distance:.4g} m ({plan.steps[0].kind})")
     summary = {"out": args.out, "plot": args.plot, "output_n": out.grid.n, "output_dx_m": out.grid.dx,
                "curvature_per_m": out.curvature, "peak_irradiance_w_m2": float(out.intensity.max()), **energy,
-               "methods": [s.kind for s in plan.steps]}
+               "methods": [s.kind for s in plan.steps], "window_m": plan.window, "edge_error": plan.edge_error,
+               "warnings": [warning] if warning else []}
     print(dumps_json(summary) if args.json else
           f"{plan.table()}\nwrote {args.out}: N = {out.grid.n}, dx = {out.grid.dx:.6g} m, "
           f"power {result.power_out:.6g} W of {result.power_in:.6g} W (lost {result.lost_fraction:.3g})")

@@ -60,3 +60,49 @@ def test_bad_input_is_one_line_exit_2(argv, needle, tmp_path):
     assert r.returncode == 2, r.stderr
     lines = [line for line in r.stderr.splitlines() if line.strip() and "Warning" not in line]
     assert len(lines) == 1 and needle in lines[0] and "Traceback" not in r.stderr
+
+
+def test_propagate_default_window_holds_a_gaussian_at_ten_rayleigh_ranges(tmp_path, capsys):
+    """Without --window the output holds the propagated beam: w(10 z_R) = 10.05 w0 (Siegman
+    §17.1), and the window |M| D1 + 2λz f_max keeps all but ~1e-12 of a Gaussian (the old
+    default, the source window, lost 0.521)."""
+    rc = main(["propagate", "--source", "gaussian", "--w0", "1mm", "--wavelength", "1064nm", "--distance", "29.5m",
+               "--n", "256", "--dx", "0.1mm", "--out", str(tmp_path / "g.npz"), "--json"])
+    summary = json.loads(capsys.readouterr().out)
+    assert rc == 0 and summary["lost_fraction"] < 1e-9 and summary["warnings"] == []
+    assert summary["window_m"] > 2 * 3.7 * 10.05e-3  # the 1e-12 contour of w(z)
+
+
+def test_propagate_reports_a_loss_above_1e_6_and_max_loss_makes_it_an_error(tmp_path):
+    """A 2 mm window on a beam of w = 10 mm loses 1 − (1 − e^{−2(1mm)²/w²})... ≈ 0.975 of
+    the power: a warning on stderr and in the JSON; with --max-loss 1e-6, exit 2."""
+    argv = ["propagate", "--source", "gaussian", "--w0", "1mm", "--wavelength", "1064nm", "--distance", "29.5m",
+            "--n", "256", "--dx", "0.1mm", "--window", "2mm", "--out", str(tmp_path / "g.npz")]
+    r = subprocess.run([sys.executable, "-m", "lightsail.cli", *argv, "--json"], capture_output=True, text=True,
+                       timeout=120)
+    summary = json.loads(r.stdout)
+    assert r.returncode == 0 and "warning" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert summary["lost_fraction"] > 0.9 and summary["warnings"]
+    r = subprocess.run([sys.executable, "-m", "lightsail.cli", *argv, "--max-loss", "1e-6"], capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 2 and "--max-loss" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_propagate_refuses_an_unresolved_source_naming_the_pitch(tmp_path):
+    """w0 = 1 mm on a 1 m grid carried 636,620 W of the requested 1 W; now exit 2 naming dx."""
+    r = _run("propagate", "--source", "gaussian", "--w0", "1mm", "--wavelength", "1064nm", "--distance", "1m",
+             "--n", "64", "--dx", "1m", "--out", str(tmp_path / "y.npz"))
+    assert r.returncode == 2 and "dx <= 0.0005 m" in r.stderr and not (tmp_path / "y.npz").exists()
+
+
+def test_plan_refuses_the_aliased_far_field_window_and_lists_the_new_constraints(capsys):
+    """N = 34 at 127.5 m, 2.03 m window at 1e8 m: the period λz/dx = 0.83 m is smaller than
+    the window; refused with the sampling that fits. A 2 cm hard-edged source at 10 m lists
+    the alias, rim-wave and band-limit constraints with value and limit."""
+    r = _run("plan", "--source-diameter", "4km", "--dx", "127.5m", "--distance", "1e8m", "--wavelength", "1060nm",
+             "--window", "2.03m", "--focus", "1e8m")
+    assert r.returncode == 2 and "alias-free period" in r.stderr and "suggestion: N = 84" in r.stderr
+    rc = main(["plan", "--source-diameter", "2cm", "--dx", "50um", "--distance", "10m", "--wavelength", "1um",
+               "--window", "3cm"])
+    text = capsys.readouterr().out
+    assert rc == 0 and "alias-free period" in text and "Schmidt §9.1 constraint 1" in text and "band limit" in text
