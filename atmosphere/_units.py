@@ -1,36 +1,53 @@
-"""Conversion of public inputs (astropy Quantities, strings like ``"4 km"`` or plain
-SI floats) to SI floats, with validation.
+"""SI floats in, SI floats out: the checks at this package's public boundary.
 
-A local copy of the small helper in :mod:`waveoptics._units` (the packages never
-import each other); errors are plain :class:`ValueError` naming the parameter.
+The physics packages take SI floats and arrays (poliastro's discipline); units live at
+the application's edge, where :mod:`lightsail.units` is the one parser of text
+(``"4 km"``). A Quantity passed in (anything with ``.unit`` and ``.to_value``, e.g. an
+astropy Quantity) is still converted through its own ``to_value``, which checks its
+dimension; this module never imports astropy. Strings are refused with a pointer to
+the parser.
+
+A private copy (``kinematics/_units.py`` keeps its twin): the physics packages never
+import each other (tests/test_architecture.py).
 """
 
 import math
 
-import astropy.units as u
-
-__all__ = ["to_si", "positive", "nonnegative", "finite", "angle", "length_or_inf"]
+__all__ = ["to_si", "positive", "nonnegative", "finite", "angle", "length_or_inf", "is_quantity"]
 
 
-def to_si(value, unit, name: str) -> float:
-    """Return ``value`` in the SI ``unit`` as a float.
+def is_quantity(value) -> bool:
+    """True for objects that carry a unit and convert themselves (duck-typed Quantity)."""
+    return hasattr(value, "unit") and callable(getattr(value, "to_value", None))
+
+
+def to_si(value, unit: str, name: str) -> float:
+    """Return ``value`` in the SI ``unit`` as a finite float.
 
     Parameters
     ----------
-    value : float, str or astropy.units.Quantity
-        Plain numbers are taken to be in ``unit`` already; strings are parsed by astropy.
-    unit : astropy.units.Unit
-        Target unit.
+    value : float or Quantity
+        A plain number is SI already; a Quantity is converted by its own
+        ``to_value(unit)``, which refuses a wrong dimension.
+    unit : str
+        Target SI unit (``"m"``, ``"m/s"``, ``"rad"``, ``"m(1/3)"``).
     name : str
         Parameter name used in error messages.
+
+    Raises
+    ------
+    ValueError
+        A string, a boolean, a Quantity of another dimension, or a non-finite value.
     """
+    if isinstance(value, str):
+        raise ValueError(f"{name}: got the text {value!r}; pass an SI float [{unit}] or a Quantity "
+                         "(text with units is read by lightsail.units.to_si)")
     try:
-        if isinstance(value, (str, u.Quantity)):
-            out = u.Quantity(value).to_value(unit)
-        else:
-            out = float(value)
-    except (TypeError, ValueError, u.UnitsError) as e:
-        raise ValueError(f"{name}: cannot read {value!r} as a {unit.physical_type} ({e})") from e
+        if isinstance(value, bool):
+            raise TypeError("a boolean is not a number")
+        out = float(value.to_value(unit)) if is_quantity(value) else float(value)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"{name}: cannot read {value!r} as a value in {unit} ({e})") from e
     return finite(out, name)
 
 
@@ -41,7 +58,7 @@ def finite(value: float, name: str) -> float:
     return float(value)
 
 
-def positive(value, unit, name: str) -> float:
+def positive(value, unit: str, name: str) -> float:
     """:func:`to_si` and require the result to be > 0."""
     out = to_si(value, unit, name)
     if out <= 0:
@@ -49,7 +66,7 @@ def positive(value, unit, name: str) -> float:
     return out
 
 
-def nonnegative(value, unit, name: str) -> float:
+def nonnegative(value, unit: str, name: str) -> float:
     """:func:`to_si` and require the result to be >= 0."""
     out = to_si(value, unit, name)
     if out < 0:
@@ -61,13 +78,17 @@ def length_or_inf(value, name: str) -> float:
     """A positive length [m] where ``inf`` (or ``None``) means unbounded."""
     if value is None:
         return math.inf
-    if not isinstance(value, (str, u.Quantity)) and float(value) == math.inf:
+    if isinstance(value, str):
+        return positive(value, "m", name)  # refused there, with the pointer to the parser
+    try:
+        raw = float(value.to_value("m")) if is_quantity(value) else float(value)
+    except (TypeError, ValueError):
+        raw = None  # let positive() word the error
+    if raw == math.inf:
         return math.inf
-    if isinstance(value, u.Quantity) and not math.isfinite(value.value):
-        return math.inf
-    return positive(value, u.m, name)
+    return positive(value, "m", name)
 
 
 def angle(value, name: str) -> float:
-    """An angle [rad]; plain numbers are radians, strings/Quantities any angle unit."""
-    return to_si(value, u.rad, name)
+    """An angle [rad]; plain numbers are radians, Quantities any angle unit."""
+    return to_si(value, "rad", name)

@@ -35,7 +35,6 @@ Hardy, J. W., *Adaptive Optics for Astronomical Telescopes* (OUP 1998), ch. 3, 9
 from dataclasses import dataclass
 import math
 
-import astropy.units as u
 import numpy as np
 from scipy import special
 
@@ -200,13 +199,13 @@ def layered(heights, cn2_dh, wind_speed, wind_direction=0.0, name="layered") -> 
     to = lambda v, unit, key: np.array([positive(x, unit, key) if key == "cn2_dh" else
                                         nonnegative(x, unit, key) for x in np.ravel(v)])
     dirs = np.array([angle(x, "wind_direction") for x in np.ravel(wind_direction)])
-    return Profile(to(heights, u.m, "heights"), to(cn2_dh, u.m ** (1 / 3), "cn2_dh"),
-                   to(wind_speed, u.m / u.s, "wind_speed"), dirs, name=name)
+    return Profile(to(heights, "m", "heights"), to(cn2_dh, "m(1/3)", "cn2_dh"),
+                   to(wind_speed, "m/s", "wind_speed"), dirs, name=name)
 
 
 def _path(wavelength, zenith) -> tuple:
     """(k [rad/m], sec ζ) with validation: wavelength > 0, 0 <= zenith < 90°."""
-    wavelength = positive(wavelength, u.m, "wavelength")
+    wavelength = positive(wavelength, "m", "wavelength")
     z = angle(zenith, "zenith")
     if not 0.0 <= z < math.pi / 2:
         raise ValueError(f"zenith must be in [0, 90) deg, got {math.degrees(z):.6g} deg "
@@ -231,13 +230,13 @@ def r0_from_cn2(cn2_integral, wavelength, zenith=0.0) -> float:
     Fried (1966); Hardy (1998) ch. 3.
     """
     k, sec = _path(wavelength, zenith)
-    return (R0_COEFFICIENT * k**2 * sec * positive(cn2_integral, u.m ** (1 / 3), "cn2_integral")) ** -0.6
+    return (R0_COEFFICIENT * k**2 * sec * positive(cn2_integral, "m(1/3)", "cn2_integral")) ** -0.6
 
 
 def cn2_from_r0(r0, wavelength, zenith=0.0) -> float:
     """∫Cn² dh [m^(1/3)] giving Fried parameter ``r0`` [m]; inverse of :func:`r0_from_cn2`."""
     k, sec = _path(wavelength, zenith)
-    return positive(r0, u.m, "r0") ** (-5.0 / 3.0) / (R0_COEFFICIENT * k**2 * sec)
+    return positive(r0, "m", "r0") ** (-5.0 / 3.0) / (R0_COEFFICIENT * k**2 * sec)
 
 
 def fried_parameter(profile: Profile, wavelength, zenith=0.0) -> float:
@@ -327,9 +326,9 @@ def rytov_variance_gaussian_uplink(profile: Profile, wavelength, zenith=0.0, *, 
     Andrews & Phillips (2005), ch. 12, uplink weak-fluctuation scintillation (μ3u).
     """
     k, sec = _path(wavelength, zenith)
-    L = positive(target_range, u.m, "target_range")
-    w0 = positive(w0, u.m, "w0")
-    inv_focus = 0.0 if focus is None or focus == math.inf else 1.0 / positive(focus, u.m, "focus")
+    L = positive(target_range, "m", "target_range")
+    w0 = positive(w0, "m", "w0")
+    inv_focus = 0.0 if focus is None or focus == math.inf else 1.0 / positive(focus, "m", "focus")
     theta0, lambda0 = 1.0 - L * inv_focus, 2.0 * L / (k * w0**2)
     d = theta0**2 + lambda0**2
     theta, lam = theta0 / d, lambda0 / d

@@ -52,7 +52,6 @@ from dataclasses import dataclass
 import math
 import warnings
 
-import astropy.units as u
 import numpy as np
 
 from . import spectra
@@ -190,8 +189,8 @@ def screen_model(n, dx, r0, *, L0=math.inf, l0=0.0, method="sampled", wavelength
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     r0, L0, l0 = spectra.check_scales(r0, L0, l0)
-    dx = positive(dx, u.m, "dx")
-    wavelength = positive(wavelength, u.m, "wavelength")
+    dx = positive(dx, "m", "dx")
+    wavelength = positive(wavelength, "m", "wavelength")
     if resolve_r0 and dx > r0 / 2:
         raise ValueError(f"dx = {dx:.4g} m is {2 * dx / r0:.3g}x coarser than r0/2 = {r0 / 2:.4g} m "
                          f"needed to resolve r0 = {r0:.4g} m; use dx <= {r0 / 2:.4g} m "
@@ -236,7 +235,7 @@ def subpixel_variance(dx, r0, L0=math.inf, l0=0.0) -> float:
     """
     from scipy import integrate
     r0, L0, l0 = spectra.check_scales(r0, L0, l0)
-    fn = 0.5 / positive(dx, u.m, "dx")
+    fn = 0.5 / positive(dx, "m", "dx")
     x, w = np.polynomial.legendre.leggauss(32)
     th = (x + 1) * math.pi / 8
     rho = fn / np.cos(th)
@@ -421,18 +420,18 @@ def opd_screens(n, dx, r0, rng: np.random.Generator, *, wavelength=5e-7, **kwarg
     depend on wavelength (phase at λ' = 2π OPD / λ'). Other arguments as in
     :func:`phase_screens`.
     """
-    wl = positive(wavelength, u.m, "wavelength")
+    wl = positive(wavelength, "m", "wavelength")
     return phase_to_opd(phase_screens(n, dx, r0, rng, wavelength=wl, **kwargs), wl)
 
 
 def phase_to_opd(phase, wavelength):
     """Optical path difference [m] = phase [rad] × wavelength [m] / 2π."""
-    return np.asarray(phase) * (positive(wavelength, u.m, "wavelength") / (2.0 * math.pi))
+    return np.asarray(phase) * (positive(wavelength, "m", "wavelength") / (2.0 * math.pi))
 
 
 def opd_to_phase(opd, wavelength):
     """Phase [rad] = 2π × OPD [m] / wavelength [m]."""
-    return np.asarray(opd) * (2.0 * math.pi / positive(wavelength, u.m, "wavelength"))
+    return np.asarray(opd) * (2.0 * math.pi / positive(wavelength, "m", "wavelength"))
 
 
 def expected_structure_function(model: ScreenModel, r, direction=0.0, q=8):
@@ -710,7 +709,7 @@ def extruder(width, dx, r0, *, L0, wavelength=5e-7, history=None, resolve_r0=Tru
     if math.isinf(L0):
         raise ValueError("L0 must be finite for extruded screens (they use the von Kármán "
                          "covariance); use e.g. L0=100 m, or 1e4 m for nearly Kolmogorov")
-    dx = positive(dx, u.m, "dx")
+    dx = positive(dx, "m", "dx")
     if resolve_r0 and dx > r0 / 2:
         raise ValueError(f"dx = {dx:.4g} m is {2 * dx / r0:.3g}x coarser than r0/2 = {r0 / 2:.4g} m "
                          f"needed to resolve r0 = {r0:.4g} m; use dx <= {r0 / 2:.4g} m")
@@ -722,7 +721,7 @@ def extruder(width, dx, r0, *, L0, wavelength=5e-7, history=None, resolve_r0=Tru
     history = 4 * width if history is None else int(history)
     stencil = _stencil(width, history)
     A, B = _conditional(stencil, width, dx, r0, L0)
-    return Extruder(width, dx, r0, L0, positive(wavelength, u.m, "wavelength"), stencil, A, B,
+    return Extruder(width, dx, r0, L0, positive(wavelength, "m", "wavelength"), stencil, A, B,
                     int(stencil[:, 0].max()))
 
 
@@ -977,10 +976,10 @@ def frozen_flow(n, dx, r0, rng: np.random.Generator, *, L0, wind_speed, dt, step
     Assémat et al. (2006); Fried & Clark (2008); Larkin et al. (1997).
     """
     from ._units import angle, nonnegative as _nonneg
-    v = _nonneg(wind_speed, u.m / u.s, "wind_speed")
-    dt = positive(dt, u.s, "dt")
+    v = _nonneg(wind_speed, "m/s", "wind_speed")
+    dt = positive(dt, "s", "dt")
     theta = angle(wind_direction, "wind_direction")
-    dx = positive(dx, u.m, "dx")
+    dx = positive(dx, "m", "dx")
     quarter = abs(math.remainder(theta, math.pi / 2)) < 1e-12
     side = int(n) if quarter else int(math.ceil(n * math.sqrt(2))) + 2 * margin
     side += side % 2

@@ -41,7 +41,6 @@ Brillouin zone) — alias sum over the reciprocal lattice.
 from dataclasses import dataclass
 import math
 
-import astropy.units as u
 import numpy as np
 from scipy import integrate, special
 from scipy.spatial import cKDTree
@@ -155,7 +154,7 @@ def hexagonal_lattice(rings: int, pitch, *, angle: float = 0.0) -> np.ndarray:
     Ordered with the centre first. Same layout as waveoptics' segmented aperture for
     ``angle = 0`` (neighbours along ±x and ±60°).
     """
-    pitch = positive(pitch, u.m, "pitch")
+    pitch = positive(pitch, "m", "pitch")
     r = int(rings)
     if r < 0:
         raise ValueError(f"rings must be >= 0, got {rings!r}")
@@ -193,7 +192,7 @@ def segment_weights(x, y, centers, segment_size, *, angle: float = 0.0, supersam
         Sub-samples per pixel side.
     """
     x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
-    s = positive(segment_size, u.m, "segment_size")
+    s = positive(segment_size, "m", "segment_size")
     nrm = _normals(angle)
     dx = abs(x[0, 1] - x[0, 0]) if x.shape[1] > 1 else s
     sub = (np.arange(supersample) - (supersample - 1) / 2.0) * dx / supersample
@@ -320,7 +319,7 @@ def piston_structure_function(d, segment_size, r0, L0=math.inf, *, angle: float 
     Chanan et al. (1998); Troy & Chanan (2003) (segment piston statistics); the
     structure-function integral as in Schmidt (2010) §9.2.
     """
-    s = positive(segment_size, u.m, "segment_size")
+    s = positive(segment_size, "m", "segment_size")
     r0, L0, _ = check_scales(r0, L0)
     d = np.asarray(d, dtype=float)
     if d.shape[-1:] != (2,):
@@ -380,7 +379,7 @@ def alias_spectrum(q, lattice: Lattice, segment_size, r0, L0=math.inf, *, wavele
     reciprocal lattice (Kittel, *Introduction to Solid State Physics*, ch. 2).
     """
     r0, L0, _ = check_scales(r0, L0)
-    lam = positive(wavelength, u.m, "wavelength")
+    lam = positive(wavelength, "m", "wavelength")
     q = np.asarray(q, dtype=float)
     g = np.arange(-aliases, aliases + 1)
     G = (g[:, None, None] * lattice.reciprocal[0] + g[None, :, None] * lattice.reciprocal[1]).reshape(-1, 2)
@@ -527,8 +526,8 @@ def corrected_eta_a(segment_size, r0, *, wavelength, L0=math.inf, piston_noise=0
     ----------
     Noll (1976); Mahajan, JOSA 73, 860 (1983) (extended Maréchal); Troy & Chanan (2003).
     """
-    s = positive(segment_size, u.m, "segment_size")
-    lam = positive(wavelength, u.m, "wavelength")
+    s = positive(segment_size, "m", "segment_size")
+    lam = positive(wavelength, "m", "wavelength")
     for name, v in (("piston_noise", piston_noise), ("tilt_noise", tilt_noise)):
         if not (math.isfinite(v) and v >= 0):
             raise ValueError(f"{name} must be a finite rms >= 0, got {v!r}")
@@ -564,9 +563,9 @@ def segment_draws(centers, segment_size, r0, L0, rng, *, wavelength, count: int 
     """
     if not isinstance(rng, np.random.Generator):
         raise TypeError("rng must be a numpy.random.Generator (np.random.default_rng(seed))")
-    s = positive(segment_size, u.m, "segment_size")
+    s = positive(segment_size, "m", "segment_size")
     r0s, L0s, _ = check_scales(r0, L0)
-    lam = positive(wavelength, u.m, "wavelength")
+    lam = positive(wavelength, "m", "wavelength")
     lat = Lattice.from_centers(centers)
     if s > lat.pitch * (1 + 1e-9):
         raise ValueError(f"segment_size {s:.6g} m exceeds the lattice pitch {lat.pitch:.6g} m; "
@@ -652,7 +651,7 @@ def segment_errors_batch(centers, segment_size, r0, L0, rng, *, wavelength, coun
     correct = _check_correct(correct)
     draws = segment_draws(centers, segment_size, r0, L0, rng, wavelength=wavelength, pad=pad,
                           aliases=aliases, segment_shape=segment_shape, count=count)
-    s, lam = positive(segment_size, u.m, "segment_size"), positive(wavelength, u.m, "wavelength")
+    s, lam = positive(segment_size, "m", "segment_size"), positive(wavelength, "m", "wavelength")
     intra = intrasegment_variance(s, r0, 3, L0=L0, shape=intra_shape)
     return [_corrected(X, correct, piston_noise, tilt_noise, rng, intra, lam, s) for X in draws]
 
@@ -755,7 +754,7 @@ def intrasegment_variance(segment_size, r0, modes_removed: int = 3, *, L0=math.i
     Noll (1976) Table IV / eq. (A2) (exact constants: :func:`atmosphere.zernike.noll_residual`);
     the G-tilt residual follows from the mean gradient over the segment.
     """
-    s = positive(segment_size, u.m, "segment_size")
+    s = positive(segment_size, "m", "segment_size")
     r0, L0, _ = check_scales(r0, L0)
     J = int(modes_removed)
     if shape == "circle":

@@ -30,7 +30,6 @@ Turbulence* (Springer 1994) — closed-form von Kármán covariance with K_{5/6}
 
 import math
 
-import astropy.units as u
 import numpy as np
 from scipy import integrate, special
 
@@ -63,9 +62,9 @@ def check_scales(r0, L0=math.inf, l0=0.0) -> tuple:
     ValueError
         If r0 <= 0, L0 <= 0, l0 < 0 or L0 <= l0 (the inertial range would be empty).
     """
-    r0 = positive(r0, u.m, "r0")
+    r0 = positive(r0, "m", "r0")
     L0 = length_or_inf(L0, "L0")
-    l0 = nonnegative(l0, u.m, "l0")
+    l0 = nonnegative(l0, "m", "l0")
     if L0 <= l0:
         raise ValueError(f"L0 (outer scale, {L0:g} m) must exceed l0 (inner scale, {l0:g} m); "
                          "use L0 > l0, or L0=inf for Kolmogorov")
@@ -168,8 +167,8 @@ def phase_variance(r0, L0) -> float:
     ----------
     Sasiela (1994); Conan et al. (2000) — B(0) of the von Kármán spectrum.
     """
-    r0 = positive(r0, u.m, "r0")
-    L0 = positive(L0, u.m, "L0")
+    r0 = positive(r0, "m", "r0")
+    L0 = positive(L0, "m", "L0")
     pref = special.gamma(11.0 / 6.0) * special.gamma(5.0 / 6.0) * _C / (2.0 * math.pi ** (8.0 / 3.0))
     return pref * (L0 / r0) ** (5.0 / 3.0)
 
@@ -193,8 +192,8 @@ def covariance(r, r0, L0):
     ----------
     Sasiela (1994); Conan et al. (2000); Schmidt (2010) ch. 9.
     """
-    r0 = positive(r0, u.m, "r0")
-    L0 = positive(L0, u.m, "L0")
+    r0 = positive(r0, "m", "r0")
+    L0 = positive(L0, "m", "L0")
     x = 2.0 * math.pi * np.abs(np.asarray(r, dtype=float)) / L0
     with np.errstate(invalid="ignore", divide="ignore"):
         xk = np.where(x > 0, x ** (5.0 / 6.0) * special.kv(5.0 / 6.0, x),

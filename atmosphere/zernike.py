@@ -278,9 +278,8 @@ def residual_variance(J: int, D, r0, L0=math.inf) -> float:
     """
     from .spectra import check_scales, phase_psd
     from ._units import positive
-    import astropy.units as u
-
-    D = positive(D, u.m, "D")
+    
+    D = positive(D, "m", "D")
     r0, L0, _ = check_scales(r0, L0)
     if math.isinf(L0):
         return noll_residual(J) * (D / r0) ** (5.0 / 3.0)

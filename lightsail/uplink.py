@@ -164,9 +164,7 @@ def layer_distances(profile, zenith=0.0) -> np.ndarray:
     ----------
     Plane-parallel atmosphere: Andrews & Phillips (2005) §12.2 (slant path).
     """
-    from atmosphere._units import angle
-
-    zen = angle(zenith, "zenith")
+    zen = _zen(zenith)
     if not 0.0 <= zen < math.pi / 2:
         raise InputError(f"zenith must be in [0, 90) deg, got {math.degrees(zen):.6g} deg")
     return np.asarray(profile.heights, dtype=float) / math.cos(zen)
@@ -181,7 +179,8 @@ def layer_fried_parameters(profile, wavelength, zenith=0.0) -> np.ndarray:
     """
     from atmosphere.cn2 import r0_from_cn2
 
-    return np.array([r0_from_cn2(c, wavelength, zenith) for c in profile.cn2_dh])
+    lam = positive_si(wavelength, u.m, "wavelength")
+    return np.array([r0_from_cn2(c, lam, _zen(zenith)) for c in profile.cn2_dh])
 
 
 def uplink_plan(field, z_layers, top, **plan_kw):
@@ -330,9 +329,7 @@ def _to_sail(top_field, z_sail, top, window, n_out):
 
 
 def _zen(zenith) -> float:
-    from atmosphere._units import angle
-
-    return angle(zenith, "zenith")
+    return to_si(zenith, u.rad, "zenith")
 
 
 def uplink(field, profile, *, rng: np.random.Generator, zenith=0.0, top="20 km", layers=None,

@@ -63,16 +63,16 @@ def test_hv57_reproduces_its_defining_values():
     Hardy 1998 §3.3). The names carry one significant figure, so agreement within half
     a unit of it (±0.5 cm, ±0.5 µrad) is what the definition implies."""
     p = cn2.hv57()
-    assert abs(cn2.fried_parameter(p, "500 nm") - 0.05) < 0.005
-    assert abs(cn2.isoplanatic_angle(p, "500 nm") - 7e-6) < 0.5e-6
+    assert abs(cn2.fried_parameter(p, 500e-9) - 0.05) < 0.005
+    assert abs(cn2.isoplanatic_angle(p, 500e-9) - 7e-6) < 0.5e-6
 
 
 def test_r0_scales_as_wavelength_6_5_and_cos_zenith_3_5():
     """r0 ∝ λ^(6/5) (cos ζ)^(3/5) (Fried 1966), θ0 ∝ λ^(6/5) (cos ζ)^(8/5) (Fried 1982)."""
     p = cn2.hv57()
-    r = cn2.fried_parameter(p, "1064 nm", "30 deg") / cn2.fried_parameter(p, "500 nm")
+    r = cn2.fried_parameter(p, 1064e-9, math.radians(30)) / cn2.fried_parameter(p, 500e-9)
     assert r == pytest.approx((1064 / 500) ** 1.2 * math.cos(math.radians(30)) ** 0.6, rel=1e-12)
-    t = cn2.isoplanatic_angle(p, "1064 nm", "30 deg") / cn2.isoplanatic_angle(p, "500 nm")
+    t = cn2.isoplanatic_angle(p, 1064e-9, math.radians(30)) / cn2.isoplanatic_angle(p, 500e-9)
     assert t == pytest.approx((1064 / 500) ** 1.2 * math.cos(math.radians(30)) ** 1.6, rel=1e-12)
 
 
@@ -120,7 +120,7 @@ def test_gaussian_uplink_scintillation_has_plane_and_spherical_limits():
 
 def test_user_profile_accepts_quantities_and_validates():
     import astropy.units as u
-    p = cn2.layered([0, 5] * u.km, [1e-12, 2e-13], [5, 20] * u.m / u.s, wind_direction=["0 deg", "90 deg"])
+    p = cn2.layered([0, 5] * u.km, [1e-12, 2e-13], [5, 20] * u.m / u.s, wind_direction=[0, 90] * u.deg)
     assert p.heights[1] == 5000.0 and p.wind_direction[1] == pytest.approx(math.pi / 2)
     with pytest.raises(ValueError, match="cn2_dh"):
         cn2.layered([0.0], [-1e-12], [5.0])
@@ -128,7 +128,7 @@ def test_user_profile_accepts_quantities_and_validates():
         cn2.Profile([0.0, 1.0], [1e-12], [1.0], 0.0)
 
 
-@pytest.mark.parametrize("zenith", ["90 deg", "120 deg", -0.1, math.pi / 2])
+@pytest.mark.parametrize("zenith", [math.radians(120), -0.1, math.pi / 2])
 def test_zenith_at_or_beyond_90_degrees_is_refused(zenith):
     with pytest.raises(ValueError, match="zenith"):
         cn2.fried_parameter(cn2.hv57(), 1e-6, zenith)

@@ -213,7 +213,7 @@ def test_frozen_flow_subpixel_and_diagonal_steps_approximate_translation():
     shift/rotation of a screen with power up to Nyquist cannot be exact: the residual
     variance must stay below 10 % of D(1 px) (aliasing of the spectrum's corners)."""
     f = screens.frozen_flow(48, DX, R0, np.random.default_rng(6), L0=100.0,
-                            wind_speed=10 * math.sqrt(2), dt=1e-3, steps=2, wind_direction="45 deg")
+                            wind_speed=10 * math.sqrt(2), dt=1e-3, steps=2, wind_direction=math.radians(45))
     err = (f[1][1:, 1:] - f[0][:-1, :-1])[6:-6, 6:-6]
     d1 = float(spectra.structure_function(DX, R0, 100.0))
     assert np.mean(err**2) < 0.1 * d1
@@ -223,7 +223,7 @@ def test_opd_screens_are_phase_times_wavelength_over_two_pi():
     """OPD = φ λ / 2π (wavelength-independent); the same seed gives the same draws."""
     kw = dict(count=3, L0=50.0)
     phase = screens.phase_screens(32, DX, R0, np.random.default_rng(3), wavelength=1e-6, **kw)
-    opd = screens.opd_screens(32, DX, R0, np.random.default_rng(3), wavelength="1 um", **kw)
+    opd = screens.opd_screens(32, DX, R0, np.random.default_rng(3), wavelength=1e-6, **kw)
     assert np.allclose(opd, phase * 1e-6 / (2 * math.pi), rtol=1e-14, atol=0)
     assert np.allclose(screens.opd_to_phase(opd, 2e-6), phase / 2, rtol=1e-14)
     other = screens.phase_screens(32, DX, R0, np.random.default_rng(4), wavelength=1e-6, **kw)
@@ -232,7 +232,7 @@ def test_opd_screens_are_phase_times_wavelength_over_two_pi():
 
 def test_coarse_pixel_is_refused_saying_by_how_much():
     with pytest.raises(ValueError, match=r"dx = 0\.08 m is 2x coarser than r0/2 = 0\.04 m"):
-        screens.phase_screens(32, "8 cm", "8 cm", np.random.default_rng(0))
+        screens.phase_screens(32, 0.08, 0.08, np.random.default_rng(0))
     with pytest.warns(UserWarning, match="resolve_r0=False"):
         assert screens.phase_screens(32, 0.08, 0.08, np.random.default_rng(0), resolve_r0=False).shape == (1, 32, 32)
 

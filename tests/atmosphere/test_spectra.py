@@ -88,15 +88,15 @@ def test_inner_scale_lowers_small_scale_structure_function():
         float(spectra.structure_function(2.0, 0.1, 10.0)), rel=1e-3)
 
 
-def test_quantities_and_strings_are_accepted():
+def test_quantities_are_converted_by_their_own_methods():
     import astropy.units as u
-    a = spectra.phase_psd(2.0, "10 cm", 100 * u.m)
+    a = spectra.phase_psd(2.0, 10 * u.cm, 100 * u.m)
     assert float(a) == pytest.approx(float(spectra.phase_psd(2.0, 0.1, 100.0)), rel=1e-14)
 
 
 @pytest.mark.parametrize("kwargs, word", [
     (dict(r0=0.0), "r0"), (dict(r0=-1.0), "r0"), (dict(r0=0.1, L0=1.0, l0=2.0), "l0"),
-    (dict(r0=0.1, L0=-5.0), "L0"), (dict(r0="1 s"), "r0"),
+    (dict(r0=0.1, L0=-5.0), "L0"), (dict(r0="10 cm"), "r0"),
 ])
 def test_bad_scales_raise_value_error_naming_the_parameter(kwargs, word):
     with pytest.raises(ValueError, match=word):

@@ -1,6 +1,7 @@
 """`lightsail launch --eta-a`: η_a from the scenario, a number, or the atmosphere model."""
 
 import json
+import math
 
 import pytest
 
@@ -30,7 +31,7 @@ def test_eta_a_atmosphere_uses_hv57_r0_and_the_corrected_segment_model(tmp_path,
     s = _summary(tmp_path, capsys, "--eta-a", "atmosphere", "--segment-size", "20cm", "--zenith", "30deg",
                  "--piston-noise", "30nm")
     rec = s["eta_a_source"]
-    r0 = fried_parameter(hv57(), 1060e-9, "30 deg")
+    r0 = fried_parameter(hv57(), 1060e-9, math.radians(30))
     assert rec["r0_m"] == pytest.approx(r0, rel=1e-12)
     assert rec["eta_a"] == pytest.approx(corrected_eta_a(0.2, r0, wavelength=1060e-9, piston_noise=30e-9), rel=1e-12)
     assert 0 < rec["eta_a"] < 1 and s["scenario"]["eta_a"]["value"] == pytest.approx(rec["eta_a"])

@@ -130,7 +130,7 @@ def test_layer_fried_parameters_combine_to_profile_r0():
     5 layers at 30° zenith; slant distances are h sec ζ."""
     prof = cn2.equivalent_layers(cn2.hv57(), 5)
     r0s = U.layer_fried_parameters(prof, 1.064e-6, "30 deg")
-    total = cn2.fried_parameter(prof, 1.064e-6, "30 deg")
+    total = cn2.fried_parameter(prof, 1.064e-6, math.radians(30))
     assert np.sum(r0s ** (-5 / 3)) ** (-3 / 5) == pytest.approx(total, rel=1e-12)
     assert np.allclose(U.layer_distances(prof, "30 deg"), prof.heights / math.cos(math.pi / 6), rtol=1e-14)
 
