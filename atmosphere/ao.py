@@ -223,13 +223,13 @@ def point_screens(x, y, r0, rng, count: int, *, L0=math.inf):
     ----------
     x, y : array_like
         Point coordinates [m] (same shape).
-    r0 : float, str or Quantity
+    r0 : float or Quantity
         Fried parameter [m].
     rng : numpy.random.Generator
         Source of the draws.
     count : int
         Number of independent screens.
-    L0 : float, str or Quantity
+    L0 : float or Quantity
         Outer scale [m] (inf: Kolmogorov).
 
     Returns

@@ -220,10 +220,10 @@ def r0_from_cn2(cn2_integral, wavelength, zenith=0.0) -> float:
     ----------
     cn2_integral : float
         ∫Cn² dh along the vertical [m^(1/3)].
-    wavelength : float, str or Quantity
+    wavelength : float or Quantity
         Wavelength [m].
-    zenith : float, str or Quantity
-        Zenith angle [rad] (strings/Quantities in any angle unit).
+    zenith : float or Quantity
+        Zenith angle [rad] (a Quantity in any angle unit).
 
     References
     ----------
@@ -314,11 +314,11 @@ def rytov_variance_gaussian_uplink(profile: Profile, wavelength, zenith=0.0, *, 
 
     Parameters
     ----------
-    w0 : float, str or Quantity
+    w0 : float or Quantity
         1/e² intensity radius of the transmitted beam [m].
-    target_range : float, str or Quantity
+    target_range : float or Quantity
         Slant range to the receiver [m] (above the turbulence).
-    focus : float, str or Quantity
+    focus : float or Quantity
         Radius of curvature of the transmitted phase front [m] (inf: collimated).
 
     References

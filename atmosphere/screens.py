@@ -165,15 +165,15 @@ def screen_model(n, dx, r0, *, L0=math.inf, l0=0.0, method="sampled", wavelength
     ----------
     n : int
         Screen side [pixels] (even, >= 16).
-    dx : float, str or Quantity
+    dx : float or Quantity
         Pixel pitch [m].
-    r0 : float, str or Quantity
+    r0 : float or Quantity
         Fried parameter [m] at ``wavelength``.
-    L0, l0 : float, str or Quantity
+    L0, l0 : float or Quantity
         Outer scale [m] (inf: Kolmogorov) and inner scale [m].
     method : str
         ``"fft"``, ``"subharmonic"`` or ``"sampled"``.
-    wavelength : float, str or Quantity
+    wavelength : float or Quantity
         Wavelength of ``r0`` and of the returned phase [m].
     resolve_r0 : bool
         Require dx <= r0/2 (two pixels per r0) so that the screen resolves r0.
@@ -317,19 +317,19 @@ def phase_screens(n, dx, r0, rng: np.random.Generator, *, count=1, L0=math.inf, 
     ----------
     n : int
         Screen side [pixels] (even).
-    dx : float, str or Quantity
+    dx : float or Quantity
         Pixel pitch [m].
-    r0 : float, str or Quantity
+    r0 : float or Quantity
         Fried parameter [m] at ``wavelength``.
     rng : numpy.random.Generator
         Source of every random draw.
     count : int
         Number of independent screens.
-    L0, l0 : float, str or Quantity
+    L0, l0 : float or Quantity
         Outer scale [m] (inf: Kolmogorov) and inner scale [m].
     method : str
         ``"sampled"`` (default), ``"subharmonic"`` or ``"fft"`` (see the module notes).
-    wavelength : float, str or Quantity
+    wavelength : float or Quantity
         Wavelength [m] at which r0 is given and phase is returned.
     resolve_r0 : bool
         Refuse pixels coarser than r0/2.
@@ -698,9 +698,9 @@ def extruder(width, dx, r0, *, L0, wavelength=5e-7, history=None, resolve_r0=Tru
     ----------
     width : int
         Row length [pixels].
-    dx, r0, wavelength : float, str or Quantity
+    dx, r0, wavelength : float or Quantity
         Pixel pitch [m], Fried parameter [m] at ``wavelength`` [m].
-    L0 : float, str or Quantity
+    L0 : float or Quantity
         Outer scale [m]; must be finite (the Kolmogorov covariance does not exist).
     history : int, optional
         Farthest stencil row [rows]; default 4 × width.
@@ -955,13 +955,13 @@ def frozen_flow(n, dx, r0, rng: np.random.Generator, *, L0, wind_speed, dt, step
     n : int
         Output side [pixels].
     dx, r0, L0, wavelength : see :func:`extruder`.
-    wind_speed : float, str or Quantity
+    wind_speed : float or Quantity
         Speed [m/s] (>= 0).
-    dt : float, str or Quantity
+    dt : float or Quantity
         Time step [s].
     steps : int
         Number of screens.
-    wind_direction : float, str or Quantity
+    wind_direction : float or Quantity
         Direction the layer moves toward [rad] (strings/Quantities any angle unit).
     margin : int
         Padding [pixels] around the window for the Fourier operations.

@@ -303,11 +303,11 @@ def piston_structure_function(d, segment_size, r0, L0=math.inf, *, angle: float 
     ----------
     d : array_like
         Separation vectors (..., 2) [m].
-    segment_size : float, str or Quantity
+    segment_size : float or Quantity
         Flat-to-flat width [m].
-    r0 : float, str or Quantity
+    r0 : float or Quantity
         Fried parameter [m] at the phase wavelength.
-    L0 : float, str or Quantity
+    L0 : float or Quantity
         Outer scale [m] (inf: Kolmogorov).
     angle : float
         Lattice angle [rad].
@@ -509,11 +509,11 @@ def corrected_eta_a(segment_size, r0, *, wavelength, L0=math.inf, piston_noise=0
 
     Parameters
     ----------
-    segment_size : float, str or Quantity
+    segment_size : float or Quantity
         Flat-to-flat width [m].
-    r0 : float, str or Quantity
+    r0 : float or Quantity
         Fried parameter [m] at ``wavelength``.
-    wavelength : float, str or Quantity
+    wavelength : float or Quantity
         Wavelength [m].
     L0 : float
         Outer scale [m].
@@ -598,15 +598,15 @@ def segment_errors(centers, segment_size, r0, L0, rng, *, wavelength,
     centers : array_like
         Segment centres (K, 2) [m] on a hexagonal lattice (e.g.
         ``SegmentedAperture.centers``).
-    segment_size : float, str or Quantity
+    segment_size : float or Quantity
         Flat-to-flat width [m] (<= pitch).
-    r0 : float, str or Quantity
+    r0 : float or Quantity
         Fried parameter [m] at ``wavelength``.
-    L0 : float, str or Quantity
+    L0 : float or Quantity
         Outer scale [m] (inf: Kolmogorov).
     rng : numpy.random.Generator
         Source of all draws.
-    wavelength : float, str or Quantity
+    wavelength : float or Quantity
         Wavelength [m] at which r0 is given (OPD does not depend on it).
     correct : iterable of {"piston", "tip", "tilt"}
         Terms the AO corrects per segment.

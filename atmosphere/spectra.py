@@ -82,11 +82,11 @@ def phase_psd(f, r0, L0=math.inf, l0=0.0):
     ----------
     f : array_like
         Spatial frequency magnitude [1/m] (cycles per metre).
-    r0 : float, str or Quantity
+    r0 : float or Quantity
         Fried parameter [m] at the wavelength of the phase.
-    L0 : float, str or Quantity, optional
+    L0 : float or Quantity, optional
         Outer scale [m]; ``inf`` for Kolmogorov.
-    l0 : float, str or Quantity, optional
+    l0 : float or Quantity, optional
         Inner scale [m]; 0 for none.
 
     Returns
@@ -183,9 +183,9 @@ def covariance(r, r0, L0):
     ----------
     r : array_like
         Separation [m].
-    r0 : float, str or Quantity
+    r0 : float or Quantity
         Fried parameter [m].
-    L0 : float, str or Quantity
+    L0 : float or Quantity
         Outer scale [m] (finite: the Kolmogorov covariance does not exist).
 
     References

@@ -267,9 +267,9 @@ def residual_variance(J: int, D, r0, L0=math.inf) -> float:
         Modes removed (1 = piston, 3 = piston and tip/tilt, ...).
     D : float
         Pupil diameter [m].
-    r0 : float, str or Quantity
+    r0 : float or Quantity
         Fried parameter [m] at the phase's wavelength.
-    L0 : float, str or Quantity
+    L0 : float or Quantity
         Outer scale [m].
 
     References
