@@ -29,10 +29,9 @@ is exact and their light leaves the band (see :func:`hexagonal_segmented`, :func
 
 from dataclasses import dataclass
 
-import astropy.units as u
 import numpy as np
 
-from ._units import positive, to_si
+from ._units import positive, si_array, to_si
 from .errors import ParameterError, SamplingError
 from .grid import Grid
 
@@ -153,9 +152,9 @@ def circular(grid: Grid, diameter, *, center=(0.0, 0.0)) -> np.ndarray:
     ----------
     grid : Grid
         Sampling.
-    diameter : float, str or Quantity
+    diameter : float or Quantity
         Aperture diameter [m], > 0; the disk must lie inside the sampled window.
-    center : pair of float, str or Quantity, optional
+    center : pair of float or Quantity, optional
         ``(x, y)`` position of the centre [m].
 
     Returns
@@ -176,8 +175,8 @@ def circular(grid: Grid, diameter, *, center=(0.0, 0.0)) -> np.ndarray:
     Pixel ∩ disk area from the disk's quadrant integral ∫ √(R² − X²) dX = ½(X√(R² − X²)
     + R² asin(X/R)) (e.g. Gradshteyn & Ryzhik 2.271.3) by inclusion–exclusion.
     """
-    radius = 0.5 * positive(diameter, u.m, "diameter")
-    cx, cy = (to_si(c, u.m, name) for c, name in zip(center, ("center[0]", "center[1]")))
+    radius = 0.5 * positive(diameter, "m", "diameter")
+    cx, cy = (to_si(c, "m", name) for c, name in zip(center, ("center[0]", "center[1]")))
     _check_fits(grid, abs(cx) + radius, abs(cy) + radius,
                 f"circular aperture (diameter {2 * radius:.6g} m)")
     return _disk(grid, radius, cx, cy)
@@ -190,9 +189,9 @@ def annular(grid: Grid, outer_diameter, inner_diameter, *, center=(0.0, 0.0)) ->
     ----------
     grid : Grid
         Sampling.
-    outer_diameter : float, str or Quantity
+    outer_diameter : float or Quantity
         Outer diameter [m], > 0.
-    inner_diameter : float, str or Quantity
+    inner_diameter : float or Quantity
         Diameter of the central obscuration [m], 0 <= inner < outer.
     center : pair, optional
         ``(x, y)`` centre [m].
@@ -217,8 +216,8 @@ def annular(grid: Grid, outer_diameter, inner_diameter, *, center=(0.0, 0.0)) ->
     Difference of two exact disk coverages (:func:`circular`): the inner disk lies
     inside the outer one, so coverages subtract pixel by pixel.
     """
-    outer = positive(outer_diameter, u.m, "outer_diameter")
-    inner = to_si(inner_diameter, u.m, "inner_diameter")
+    outer = positive(outer_diameter, "m", "outer_diameter")
+    inner = to_si(inner_diameter, "m", "inner_diameter")
     if not 0 <= inner < outer:
         raise ParameterError(
             f"inner_diameter must satisfy 0 <= inner_diameter < outer_diameter = {outer:.6g} m,"
@@ -237,7 +236,7 @@ def hexagon_area(segment_size) -> float:
     ----------
     A = (√3/2) f² for flat-to-flat f, i.e. (3√3/2) t² for side t = f/√3.
     """
-    f = positive(segment_size, u.m, "segment_size")
+    f = positive(segment_size, "m", "segment_size")
     return 0.5 * _SQRT3 * f**2
 
 
@@ -392,12 +391,7 @@ def _per_segment(value, unit, name: str, k: int) -> np.ndarray:
     """``value`` (None, scalar, array or Quantity) as k SI floats, one per segment."""
     if value is None:
         return np.zeros(k)
-    try:
-        arr = (u.Quantity(value).to_value(unit) if isinstance(value, (str, u.Quantity))
-               else np.asarray(value, dtype=float))
-    except (TypeError, ValueError) as e:
-        raise ParameterError(f"{name}: cannot read {value!r} as {unit.physical_type} ({e})") from e
-    arr = np.asarray(arr, dtype=float)
+    arr = si_array(value, unit, name)
     if arr.ndim > 1 or arr.size not in (1, k):
         raise ParameterError(
             f"{name} must be a scalar or hold one value per segment ({k}), got shape {arr.shape}")
@@ -514,10 +508,10 @@ class SegmentedAperture:
 
     def _segment_phase(self, wavelength, piston, tip, tilt, flat, seg) -> np.ndarray:
         """Phase [rad] of segment ``seg`` at the centres of pixels ``flat``."""
-        k = 2 * np.pi / positive(wavelength, u.m, "wavelength")
+        k = 2 * np.pi / positive(wavelength, "m", "wavelength")
         n = self.n_segments
         p, t_y, t_x = (_per_segment(v, unit, name, n) for v, unit, name in
-                       ((piston, u.m, "piston"), (tip, u.rad, "tip"), (tilt, u.rad, "tilt")))
+                       ((piston, "m", "piston"), (tip, "rad", "tip"), (tilt, "rad", "tilt")))
         x, y = (np.broadcast_to(c, self.grid.shape).ravel()[flat] for c in self.grid.coords())
         return k * (p[seg] + t_y[seg] * (y - self.centers[seg, 1]) + t_x[seg] * (x - self.centers[seg, 0]))
 
@@ -534,7 +528,7 @@ class SegmentedAperture:
 
         Parameters
         ----------
-        wavelength : float, str or Quantity
+        wavelength : float or Quantity
             Wavelength [m], > 0.
         piston : scalar or array of K, float or Quantity, optional
             Optical path difference of each segment [m].
@@ -545,10 +539,10 @@ class SegmentedAperture:
         ----------
         Phase = k × OPD, k = 2π/λ (Goodman, *Introduction to Fourier Optics*, §5.1).
         """
-        k = 2 * np.pi / positive(wavelength, u.m, "wavelength")
+        k = 2 * np.pi / positive(wavelength, "m", "wavelength")
         n = self.n_segments
         p, t_y, t_x = (_per_segment(v, unit, name, n) for v, unit, name in
-                       ((piston, u.m, "piston"), (tip, u.rad, "tip"), (tilt, u.rad, "tilt")))
+                       ((piston, "m", "piston"), (tip, "rad", "tip"), (tilt, "rad", "tilt")))
         on = self.segment_ids >= 0
         j = self.segment_ids[on]
         x, y = np.broadcast_arrays(*self.grid.coords())
@@ -596,11 +590,11 @@ def hexagonal_segmented(grid: Grid, *, diameter, segment_size, gap=0.0, obscurat
     ----------
     grid : Grid
         Sampling; every kept segment must lie inside the sampled window.
-    diameter : float, str or Quantity
+    diameter : float or Quantity
         Diameter of the circle holding the segment centres [m], > 0.
-    segment_size : float, str or Quantity
+    segment_size : float or Quantity
         Flat-to-flat segment width f [m], > 0.
-    gap : float, str or Quantity, optional
+    gap : float or Quantity, optional
         Distance between facing edges of neighbouring segments [m], >= 0.
     obscuration : float, optional
         Central obscuration as a fraction of ``diameter``, in [0, 1): segments whose
@@ -619,10 +613,10 @@ def hexagonal_segmented(grid: Grid, *, diameter, segment_size, gap=0.0, obscurat
     lattice, flat-to-flat sizing); coverage by convex clipping (Sutherland & Hodgman,
     Commun. ACM 17, 32 (1974)) and the shoelace area formula.
     """
-    d = positive(diameter, u.m, "diameter")
-    f = positive(segment_size, u.m, "segment_size")
-    g = to_si(gap, u.m, "gap")
-    eps = to_si(obscuration, u.dimensionless_unscaled, "obscuration")
+    d = positive(diameter, "m", "diameter")
+    f = positive(segment_size, "m", "segment_size")
+    g = to_si(gap, "m", "gap")
+    eps = to_si(obscuration, "", "obscuration")
     if g < 0:
         raise ParameterError(f"gap must be >= 0, got {g!r} m")
     if not 0 <= eps < 1:

@@ -24,7 +24,6 @@ from __future__ import annotations
 import math
 from fractions import Fraction
 
-import astropy.units as u
 import numpy as np
 
 from ._units import si_array
@@ -87,13 +86,13 @@ def parkin_tau(z, wavelength, sail_diameter, aperture_diameter):
 
     Parameters
     ----------
-    z : float, array, str or Quantity
+    z : float, array or Quantity
         Projector-to-sail distance [m].
-    wavelength : float, str or Quantity
+    wavelength : float or Quantity
         Drive wavelength [m].
-    sail_diameter : float, str or Quantity
+    sail_diameter : float or Quantity
         Sail diameter D_s [m].
-    aperture_diameter : float, str or Quantity
+    aperture_diameter : float or Quantity
         Projector diameter D_b [m].
 
     References
@@ -101,10 +100,10 @@ def parkin_tau(z, wavelength, sail_diameter, aperture_diameter):
     Seed paper eq. (1); K. L. G. Parkin, "The Breakthrough Starshot system model",
     Acta Astronautica 152 (2018), arXiv:1805.01306.
     """
-    zz = _as_array(z, u.m, "z")
-    lam = _as_array(wavelength, u.m, "wavelength")
-    ds = _as_array(sail_diameter, u.m, "sail_diameter")
-    db = _as_array(aperture_diameter, u.m, "aperture_diameter")
+    zz = _as_array(z, "m", "z")
+    lam = _as_array(wavelength, "m", "wavelength")
+    ds = _as_array(sail_diameter, "m", "sail_diameter")
+    db = _as_array(aperture_diameter, "m", "aperture_diameter")
     return _scalar_or_array(8.0 * lam * zz / (ds * db))
 
 
@@ -185,18 +184,18 @@ def parkin_efficiency_from_alpha(alpha):
 def parkin_efficiency(z, wavelength, sail_diameter, aperture_diameter):
     """Parkin's closed-form beam transfer efficiency eta_b (seed eqs. 1-6) [dimensionless].
 
-    Vectorised over any argument (broadcasting); SI floats, strings ("4 km") or
-    astropy Quantities.
+    Vectorised over any argument (broadcasting); SI floats or arrays (a
+    Quantity is converted by its own ``to_value``).
 
     Parameters
     ----------
-    z : float, array, str or Quantity
+    z : float, array or Quantity
         Projector-to-sail distance [m].
-    wavelength : float, str or Quantity
+    wavelength : float or Quantity
         Drive wavelength [m].
-    sail_diameter : float, str or Quantity
+    sail_diameter : float or Quantity
         Sail diameter D_s [m].
-    aperture_diameter : float, str or Quantity
+    aperture_diameter : float or Quantity
         Projector diameter D_b [m].
 
     Returns

@@ -20,11 +20,10 @@ import warnings
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field as dc_field
 
-import astropy.units as u
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from ._units import positive, to_si
+from ._units import positive, si_array, to_si
 from .closed_form import parkin_alpha, parkin_efficiency
 from .errors import ParameterError, SamplingError
 from .plan import _bytes as plan_bytes
@@ -91,9 +90,9 @@ def focus_schedule(z, *, wavelength, sail_diameter, aperture_diameter, fill: flo
 
     Parameters
     ----------
-    z : float, str or Quantity
+    z : float or Quantity
         Distance [m].
-    wavelength, sail_diameter, aperture_diameter : float, str or Quantity
+    wavelength, sail_diameter, aperture_diameter : float or Quantity
         [m].
     fill : float
         Fraction of the sail radius the geometric beam fills (0 < fill <= 1).
@@ -104,10 +103,10 @@ def focus_schedule(z, *, wavelength, sail_diameter, aperture_diameter, fill: flo
     term reduced to zero as the angular subtense of the nanocraft shrinks below the
     diffraction limit"); Born & Wolf §8.5.2 (Airy disk 2.44 lambda/D).
     """
-    z = positive(z, u.m, "z")
-    lam = positive(wavelength, u.m, "wavelength")
-    ds = positive(sail_diameter, u.m, "sail_diameter")
-    db = positive(aperture_diameter, u.m, "aperture_diameter")
+    z = positive(z, "m", "z")
+    lam = positive(wavelength, "m", "wavelength")
+    ds = positive(sail_diameter, "m", "sail_diameter")
+    db = positive(aperture_diameter, "m", "aperture_diameter")
     if not 0 < fill <= 1:
         raise ParameterError(f"fill must be in (0, 1], got {fill!r}")
     x = (ds / z) / (_AIRY_DIAMETER * lam / db)
@@ -213,7 +212,7 @@ def _parse_focus(focus):
         return "none"
     if isinstance(focus, str) and focus in ("sail", "none", "schedule"):
         return focus
-    return positive(focus, u.m, "focus")
+    return positive(focus, "m", "focus")
 
 
 def _parse_method(aperture: str, method: str, two_d: dict) -> str:
@@ -222,7 +221,7 @@ def _parse_method(aperture: str, method: str, two_d: dict) -> str:
     if aperture != "hexagonal":
         return "hankel" if method == "auto" else method
     if "segment_size" not in two_d:
-        raise ParameterError("aperture='hexagonal' needs segment_size (flat-to-flat, e.g. '100 m')")
+        raise ParameterError("aperture='hexagonal' needs segment_size (flat-to-flat, e.g. 100.0 [m])")
     if method == "hankel":
         raise ParameterError("method='hankel' needs a circularly symmetric aperture, not 'hexagonal'")
     return "2d"
@@ -237,16 +236,16 @@ def _setup(wavelength, sail_diameter, aperture_diameter, beam, truncation, focus
         raise ParameterError(f"beam must be 'uniform' or 'gaussian', got {beam!r}")
     trunc = _check_truncation(truncation) if beam == "gaussian" else None
     if aperture == "annular" and "inner_diameter" not in aperture_kw:
-        raise ParameterError("aperture='annular' needs inner_diameter (e.g. '1 km')")
-    inner = to_si(aperture_kw.pop("inner_diameter"), u.m, "inner_diameter") if aperture == "annular" else 0.0
+        raise ParameterError("aperture='annular' needs inner_diameter (e.g. 1000.0 [m])")
+    inner = to_si(aperture_kw.pop("inner_diameter"), "m", "inner_diameter") if aperture == "annular" else 0.0
     fill = float(aperture_kw.pop("fill", 0.9))
     method = aperture_kw.pop("method", "auto")
     two_d = {k: aperture_kw.pop(k) for k in _TWO_D_KEYS if k in aperture_kw}
     method = _parse_method(aperture, method, two_d)
     if aperture_kw:
         raise ParameterError(f"unknown aperture options {sorted(aperture_kw)} for aperture={aperture!r}")
-    return _Setup(positive(wavelength, u.m, "wavelength"), positive(sail_diameter, u.m, "sail_diameter"),
-                  positive(aperture_diameter, u.m, "aperture_diameter"), beam, trunc, _parse_focus(focus),
+    return _Setup(positive(wavelength, "m", "wavelength"), positive(sail_diameter, "m", "sail_diameter"),
+                  positive(aperture_diameter, "m", "aperture_diameter"), beam, trunc, _parse_focus(focus),
                   inner, fill, aperture, method, tuple(sorted(two_d.items())))
 
 
@@ -268,13 +267,13 @@ def transfer_efficiency(z, *, wavelength, sail_diameter, aperture_diameter, beam
 
     Parameters
     ----------
-    z : float, str or Quantity
+    z : float or Quantity
         Projector-to-sail distance [m].
-    wavelength : float, str or Quantity
+    wavelength : float or Quantity
         Drive wavelength [m].
-    sail_diameter : float, str or Quantity
+    sail_diameter : float or Quantity
         Flat circular sail diameter D_s [m].
-    aperture_diameter : float, str or Quantity
+    aperture_diameter : float or Quantity
         Projector (outer) diameter D_b [m].
     beam : {"uniform", "gaussian"}
         Illumination of the aperture.
@@ -302,7 +301,7 @@ def transfer_efficiency(z, *, wavelength, sail_diameter, aperture_diameter, beam
     """
     setup = _setup(wavelength, sail_diameter, aperture_diameter, beam, truncation, focus,
                    aperture, dict(aperture_kw))
-    return _evaluate(setup, positive(z, u.m, "z"))
+    return _evaluate(setup, positive(z, "m", "z"))
 
 
 # ------------------------------------------------------------------ 2-D path
@@ -403,7 +402,7 @@ def _sail_plan(setup: _Setup, grid, z: float, n_out: int):
     d1 = min(2 * (_glass_radius(setup) + (1 + math.sqrt(0.5)) * grid.dx), grid.n * grid.dx * math.sqrt(2))
     return plan_propagation(n=grid.n, dx=grid.dx, z=z, wavelength=setup.wavelength, source_diameter=d1,
                             window=window, window_dx=window / n_out, curvature=_focus_2d(setup, z)[0],
-                            dtype="complex64", memory_budget=dict(setup.two_d).get("memory_budget", "4 GiB"))
+                            dtype="complex64", memory_budget=dict(setup.two_d).get("memory_budget", 4 * 2**30))
 
 
 def _plans_2d(setup: _Setup, z: float, n: int, n_out: int) -> tuple:
@@ -453,7 +452,7 @@ def plan_transfer_efficiency_2d(z, *, wavelength, sail_diameter, aperture_diamet
     setup = _setup(wavelength, sail_diameter, aperture_diameter, beam, truncation, focus,
                    aperture, dict(aperture_kw, method="2d"))
     n, n_out = _sizes_2d(setup)
-    return _plans_2d(setup, positive(z, u.m, "z"), n, n_out)
+    return _plans_2d(setup, positive(z, "m", "z"), n, n_out)
 
 
 def _memory_2d(setup: _Setup, z: float, need: dict) -> int:
@@ -510,7 +509,7 @@ def _restated(e: SamplingError, setup: _Setup, grid, z: float, n: int, n_out: in
     now = {"n": n, "n_out": n_out}
     hint = "use " + ", ".join(f"{k} >= {v}" for k, v in need.items() if v != now[k])
     memory = _memory_2d(setup, z, need)
-    budget = dict(setup.two_d).get("memory_budget", "4 GiB")
+    budget = dict(setup.two_d).get("memory_budget", 4 * 2**30)
     if memory > plan_bytes(budget):
         need["memory_budget"] = memory
         hint += (f" (peak {memory / 2**30:.3g} GiB, over the memory budget: pass memory_budget"
@@ -597,7 +596,7 @@ def transfer_efficiency_2d(z, *, wavelength, sail_diameter, aperture_diameter, b
     """
     setup = _setup(wavelength, sail_diameter, aperture_diameter, beam, truncation, focus,
                    aperture, dict(aperture_kw, method="2d"))
-    res, out = _evaluate_2d(setup, positive(z, u.m, "z"))
+    res, out = _evaluate_2d(setup, positive(z, "m", "z"))
     return (res, out) if return_field else res
 
 
@@ -644,7 +643,7 @@ def sail_irradiance(z, *, wavelength, sail_diameter, aperture_diameter, beam="un
     """
     setup = _setup(wavelength, sail_diameter, aperture_diameter, beam, truncation, focus,
                    aperture, dict(aperture_kw))
-    z = positive(z, u.m, "z")
+    z = positive(z, "m", "z")
     rb = setup.radial(z)
     radius = np.linspace(0.0, extent * setup.sail_diameter / 2, int(n_radii))
     irr = fresnel_intensity(rb, z, radius)
@@ -663,7 +662,7 @@ def sail_irradiance_from_field(field, sail_diameter, *, z: float = math.nan, n_r
     ----------
     field : waveoptics.Field
         Sail-plane field [sqrt(W/m^2)] (per watt leaving the aperture for the 2-D path).
-    sail_diameter : float, str or Quantity
+    sail_diameter : float or Quantity
         Sail diameter [m]; radii run to the sail rim.
     z : float, optional
         Distance [m], recorded in the result.
@@ -683,7 +682,7 @@ def sail_irradiance_from_field(field, sail_diameter, *, z: float = math.nan, n_r
     """
     from .apertures import circular
 
-    ds = positive(sail_diameter, u.m, "sail_diameter")
+    ds = positive(sail_diameter, "m", "sail_diameter")
     irr = np.abs(field.data) ** 2
     x, y = field.grid.coords()
     total = float(irr.sum())
@@ -793,7 +792,7 @@ def efficiency_table(z, *, wavelength, sail_diameter, aperture_diameter, beam="u
 
     Parameters
     ----------
-    z : array_like of float, str or Quantity
+    z : array_like of float or Quantity
         Distances [m]; the table spans [min z, max z].
     wavelength, sail_diameter, aperture_diameter, beam, truncation, focus, aperture
         As :func:`transfer_efficiency`.
@@ -822,8 +821,7 @@ def efficiency_table(z, *, wavelength, sail_diameter, aperture_diameter, beam="u
     """
     setup = _setup(wavelength, sail_diameter, aperture_diameter, beam, truncation, focus,
                    aperture, dict(aperture_kw))
-    zz = np.atleast_1d(u.Quantity(z, u.m).to_value(u.m) if isinstance(z, (str, u.Quantity))
-                       else np.asarray(z, dtype=float))
+    zz = np.atleast_1d(si_array(z, "m", "z"))
     if zz.size < 2 or not np.all(np.isfinite(zz)) or np.any(zz <= 0) or zz.min() == zz.max():
         raise ParameterError(f"z must hold at least two distinct distances > 0 [m], got {z!r}")
     if n_nodes < 4:

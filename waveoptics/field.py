@@ -2,7 +2,6 @@
 
 from dataclasses import dataclass
 
-import astropy.units as u
 import numpy as np
 
 from ._units import positive, to_si
@@ -28,9 +27,9 @@ class Field:
         Complex amplitude [√(W/m²)]; copied and made read-only; must be finite.
     grid : Grid
         Sampling of ``data``.
-    wavelength : float, str or Quantity
+    wavelength : float or Quantity
         Vacuum wavelength [m], > 0.
-    curvature : float, str or Quantity, optional
+    curvature : float or Quantity, optional
         Curvature of the analytic reference sphere [1/m].
     """
 
@@ -51,8 +50,8 @@ class Field:
             raise ParameterError("field data contains NaN or inf: every sample must be finite")
         data.setflags(write=False)
         object.__setattr__(self, "data", data)
-        object.__setattr__(self, "wavelength", positive(self.wavelength, u.m, "wavelength"))
-        object.__setattr__(self, "curvature", to_si(self.curvature, 1 / u.m, "curvature"))
+        object.__setattr__(self, "wavelength", positive(self.wavelength, "m", "wavelength"))
+        object.__setattr__(self, "curvature", to_si(self.curvature, "1/m", "curvature"))
 
     @classmethod
     def _trusted(cls, data, grid, wavelength, curvature=0.0) -> "Field":
@@ -105,7 +104,7 @@ class Field:
         The difference of the two spheres is multiplied into ``data``; check it is
         sampled (|Δc| k r_max dx < π) before relying on the result.
         """
-        c = to_si(curvature, 1 / u.m, "curvature")
+        c = to_si(curvature, "1/m", "curvature")
         chirp = np.exp(0.5j * self.k * (self.curvature - c) * self.grid.r2())
         return Field._trusted((self.data * chirp).astype(self.data.dtype), self.grid, self.wavelength, c)
 

@@ -3,7 +3,6 @@
 from dataclasses import dataclass
 from functools import cached_property
 
-import astropy.units as u
 import numpy as np
 
 from ._units import positive
@@ -25,7 +24,7 @@ class Grid:
     ----------
     shape : tuple of int
         ``(ny, nx)`` number of samples; an int means a square grid.
-    dx : float, str or Quantity
+    dx : float or Quantity
         Pixel pitch [m] (the same along both axes).
     """
 
@@ -37,7 +36,7 @@ class Grid:
         if len(shape) != 2 or any(int(s) != s or s < 1 for s in shape):
             raise ParameterError(f"shape must be two positive integers (ny, nx), got {self.shape!r}")
         object.__setattr__(self, "shape", (int(shape[0]), int(shape[1])))
-        object.__setattr__(self, "dx", positive(self.dx, u.m, "dx"))
+        object.__setattr__(self, "dx", positive(self.dx, "m", "dx"))
 
     @property
     def n(self) -> int:

@@ -37,7 +37,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import astropy.units as u
 import numpy as np
 from numpy.polynomial.legendre import leggauss, legvander
 from scipy.special import j0, j1, spherical_jn
@@ -131,35 +130,35 @@ def radial_beam(wavelength, aperture_diameter, *, truncation=None, inner_diamete
 
     Parameters
     ----------
-    wavelength : float, str or Quantity
+    wavelength : float or Quantity
         Vacuum wavelength [m].
-    aperture_diameter : float, str or Quantity
+    aperture_diameter : float or Quantity
         Outer aperture diameter D_b [m].
     truncation : float, optional
         Gaussian 1/e^2 intensity radius over the aperture radius, w/a (> 0); None for
         uniform illumination.
-    inner_diameter : float, str or Quantity, optional
+    inner_diameter : float or Quantity, optional
         Central obscuration diameter [m] (annular aperture), < aperture_diameter.
-    focus : float, str, Quantity or None
+    focus : float, Quantity or None
         Focus distance [m]; None or inf for a collimated beam.
     defocus_waves : float
         Extra defocus at the rim [waves] (phase 2 pi W (r/a)^2).
-    power : float, str or Quantity
+    power : float or Quantity
         Power leaving the aperture [W].
 
     References
     ----------
     Siegman, *Lasers* (1986), §17.1 (truncated Gaussian, 1/e^2 radius).
     """
-    lam = positive(wavelength, u.m, "wavelength")
-    d = positive(aperture_diameter, u.m, "aperture_diameter")
-    inner = to_si(inner_diameter, u.m, "inner_diameter")
+    lam = positive(wavelength, "m", "wavelength")
+    d = positive(aperture_diameter, "m", "aperture_diameter")
+    inner = to_si(inner_diameter, "m", "inner_diameter")
     if not 0.0 <= inner < d:
         raise ParameterError(f"inner_diameter must satisfy 0 <= inner_diameter < aperture_diameter "
                              f"({d} m), got {inner} m")
     if truncation is not None and not (math.isfinite(truncation) and truncation > 0):
         raise ParameterError(f"truncation (w/a) must be > 0 (e.g. 0.89), got {truncation!r}")
-    f = math.inf if focus is None else to_si(focus, u.m, "focus") if not (
+    f = math.inf if focus is None else to_si(focus, "m", "focus") if not (
         isinstance(focus, float) and math.isinf(focus)) else math.inf
     if f == 0:
         raise ParameterError("focus must be non-zero (use None for a collimated beam)")
@@ -167,7 +166,7 @@ def radial_beam(wavelength, aperture_diameter, *, truncation=None, inner_diamete
     if not math.isfinite(w):
         raise ParameterError(f"defocus_waves must be finite, got {defocus_waves!r}")
     return RadialBeam(lam, d / 2, inner / d, None if truncation is None else float(truncation),
-                      f, w, positive(power, u.W, "power"))
+                      f, w, positive(power, "W", "power"))
 
 
 def residual_chirp(beam: RadialBeam, z: float) -> float:
@@ -278,7 +277,7 @@ def source_power(beam: RadialBeam) -> float:
 
 
 def _positive_z(z) -> float:
-    return positive(z, u.m, "z")
+    return positive(z, "m", "z")
 
 
 def _field_factor(beam: RadialBeam, z: float, rho: np.ndarray) -> np.ndarray:
@@ -304,7 +303,7 @@ def fresnel_field(beam: RadialBeam, z, rho, *, nodes_per_panel: int = 16) -> np.
     ----------
     beam : RadialBeam
         Source.
-    z : float, str or Quantity
+    z : float or Quantity
         Propagation distance [m].
     rho : float or array
         Observation radii [m].
@@ -389,9 +388,9 @@ def encircled_power(beam: RadialBeam, z, radius, *, nodes_per_panel: int = 6) ->
     ----------
     beam : RadialBeam
         Source (power = beam.power leaves the aperture).
-    z : float, str or Quantity
+    z : float or Quantity
         Distance [m].
-    radius : float, str or Quantity
+    radius : float or Quantity
         Radius rho_s of the collecting disk [m].
     nodes_per_panel : int
         N; the reported value uses 2N, the error estimate is the N vs 2N difference.
@@ -402,7 +401,7 @@ def encircled_power(beam: RadialBeam, z, radius, *, nodes_per_panel: int = 6) ->
     Watson (1944) §5.11 (Lommel integral); Goodman eq. (4-17).
     """
     z = _positive_z(z)
-    rho = positive(radius, u.m, "radius")
+    rho = positive(radius, "m", "radius")
     V = float(bessel_argument(beam, z, rho))
     _check_budget(beam, V, 2 * nodes_per_panel, z, rho)
     beta = residual_chirp(beam, z)

@@ -401,7 +401,7 @@ def _resample_steps(p: _Problem, n_grid: int, dx_grid: float) -> list:
 
 
 def plan_propagation(*, n: int, dx, z, wavelength, source_diameter=None, window=None, window_dx=None,
-                     curvature=0.0, screen_z=(), memory_budget="4 GiB", dtype="complex128",
+                     curvature=0.0, screen_z=(), memory_budget=4 * 2**30, dtype="complex128",
                      oversample: float = 2.0, pad_max: int = 4, n_min: int = 64, source_bandwidth=None,
                      periodic: bool = False) -> Plan:
     """Choose how to propagate a source sampled on an ``n``×``n`` grid of pitch ``dx``.

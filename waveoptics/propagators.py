@@ -18,7 +18,6 @@ rebuilt per call.
 import math
 from collections import OrderedDict
 
-import astropy.units as u
 import numpy as np
 
 from ._fft import get_backend
@@ -91,7 +90,7 @@ def chirp_sampling_ratio(curvature: float, wavelength: float, r_max: float, dx: 
 
 
 def _check_z(z) -> float:
-    z = to_si(z, u.m, "z")
+    z = to_si(z, "m", "z")
     if z == 0:
         raise ParameterError("z must be non-zero (a zero-distance propagation is the identity)")
     return z
@@ -243,7 +242,7 @@ def angular_spectrum(field: Field, z, *, pad: int = 1, band_limit: bool = True, 
     ----------
     field : Field
         Input field.
-    z : float, str or Quantity
+    z : float or Quantity
         Distance [m] (negative propagates backwards).
     pad : int
         Zero-padding factor of the FFT window (2 makes the circular convolution
@@ -348,7 +347,7 @@ def scaled_fresnel(field: Field, z, dx_out, *, pad: int = 1, backend=None) -> Fi
     §8.3, Listing 8.1 (``ang_spec_prop``).
     """
     z = _check_z(z)
-    m = positive(dx_out, u.m, "dx_out") / field.grid.dx
+    m = positive(dx_out, "m", "dx_out") / field.grid.dx
     c_ref = (m - 1.0) / z
     _check_chirp(field, field.curvature - c_ref, "scaled_fresnel")
     return fresnel_tf(field.with_curvature(c_ref), z, pad=pad, backend=backend)

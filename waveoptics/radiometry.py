@@ -71,8 +71,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import astropy.constants as const
-import astropy.units as u
+from scipy import constants as const
 import numpy as np
 
 from ._units import positive, si_array, to_si
@@ -90,20 +89,20 @@ __all__ = [
     "ReturnCollection", "airy_encircled", "sail_plane_field", "return_light",
 ]
 
-_H = const.h.si.value
-_C = const.c.si.value
-_K = const.k_B.si.value
+_H = const.h  # Planck constant [J s] (CODATA, scipy.constants)
+_C = const.c  # speed of light [m/s]
+_K = const.k  # Boltzmann constant [J/K]
 _OMEGA_EARTH = 7.2921150e-5  # sidereal rotation rate [rad/s] (IERS Conventions 2010)
 _R_EARTH = 6378137.0  # equatorial radius [m] (WGS 84)
 
 
 def _array(value, unit, name: str) -> np.ndarray:
-    """``value`` (number, array, str or Quantity) as a finite float array in SI ``unit``."""
+    """``value`` (number, array or Quantity) as a finite float array in SI ``unit``."""
     return si_array(value, unit, name)
 
 
 def _beta(beta) -> np.ndarray:
-    b = _array(beta, u.dimensionless_unscaled, "beta")
+    b = _array(beta, "", "beta")
     if np.any(np.abs(b) >= 1):
         raise ParameterError("beta = v/c must satisfy |beta| < 1 (a sail slower than light)")
     return b
@@ -127,7 +126,7 @@ def doppler_factor(beta):
 
 def sail_wavelength(wavelength, beta):
     """Drive wavelength received at the receding sail, λ_s = λ0 √((1+β)/(1−β)) [m]."""
-    lam = _array(wavelength, u.m, "wavelength")
+    lam = _array(wavelength, "m", "wavelength")
     return _out(lam * np.asarray(doppler_factor(beta)))
 
 
@@ -136,22 +135,22 @@ def return_wavelength(wavelength, beta):
 
     Two Doppler shifts: reception by the receding sail and re-emission by it.
     """
-    lam = _array(wavelength, u.m, "wavelength")
+    lam = _array(wavelength, "m", "wavelength")
     b = _beta(beta)
     return _out(lam * (1 + b) / (1 - b))
 
 
 def return_shift(wavelength, beta):
     """Δλ = λ_r − λ0 = 2β λ0/(1−β) [m] (no cancellation at small β)."""
-    lam = _array(wavelength, u.m, "wavelength")
+    lam = _array(wavelength, "m", "wavelength")
     b = _beta(beta)
     return _out(2 * b * lam / (1 - b))
 
 
 def beta_for_shift(wavelength, separation) -> float:
     """β at which Δλ equals ``separation``: β = Δ/(2λ0 + Δ) [dimensionless]."""
-    lam = positive(wavelength, u.m, "wavelength")
-    sep = positive(separation, u.m, "separation")
+    lam = positive(wavelength, "m", "wavelength")
+    sep = positive(separation, "m", "separation")
     return sep / (2 * lam + sep)
 
 
@@ -198,8 +197,8 @@ class SailBudget:
 
 
 def _fractions(reflectivity, absorptivity) -> tuple:
-    r = to_si(reflectivity, u.dimensionless_unscaled, "reflectivity")
-    a = to_si(absorptivity, u.dimensionless_unscaled, "absorptivity")
+    r = to_si(reflectivity, "", "reflectivity")
+    a = to_si(absorptivity, "", "absorptivity")
     if r < 0 or a < 0 or r + a > 1 + 1e-12:
         raise ParameterError(f"reflectivity R = {r!r} and absorptivity A = {a!r} must be >= 0 with "
                              "R + A <= 1 (transmissivity T = 1 - R - A >= 0)")
@@ -217,7 +216,7 @@ def sail_frame_budget(power, wavelength, beta, *, reflectivity, absorptivity) ->
     ----------
     power : float, array or Quantity
         P_b, power coupled to the sail counted at the projector (seed eq. 7) [W].
-    wavelength : float, str or Quantity
+    wavelength : float or Quantity
         Drive wavelength λ0 [m].
     beta : float or array
         v/c.
@@ -228,11 +227,11 @@ def sail_frame_budget(power, wavelength, beta, *, reflectivity, absorptivity) ->
     ----------
     Module notes; seed eq. 9 (P'_s = P_b (1−β)/(1+β)).
     """
-    p = _array(power, u.W, "power")
+    p = _array(power, "W", "power")
     r, a, t = _fractions(reflectivity, absorptivity)
     d = np.asarray(doppler_factor(beta))
-    e_s = _H * _C / (positive(wavelength, u.m, "wavelength") * d)
-    n_inc = p * positive(wavelength, u.m, "wavelength") / (_H * _C) / d
+    e_s = _H * _C / (positive(wavelength, "m", "wavelength") * d)
+    n_inc = p * positive(wavelength, "m", "wavelength") / (_H * _C) / d
     rates = [n_inc, r * n_inc, a * n_inc, t * n_inc]
     return SailBudget(*(_out(x) for x in rates), *(_out(x * e_s) for x in rates), _out(e_s))
 
@@ -262,15 +261,15 @@ def return_power(power, beta, *, reflectivity, collected_fraction=1.0):
     ----------
     Module notes (one (1−β)/(1+β) for the photon rate, one for the photon energy).
     """
-    p = _array(power, u.W, "power")
+    p = _array(power, "W", "power")
     r, _, _ = _fractions(reflectivity, 0.0)
     f = np.asarray(return_photon_fraction(beta))
-    return _out(r * p * f * f * _array(collected_fraction, u.dimensionless_unscaled, "collected_fraction"))
+    return _out(r * p * f * f * _array(collected_fraction, "", "collected_fraction"))
 
 
 def photon_rate(power, wavelength):
     """Photon rate of monochromatic power, P λ/(hc) [1/s]."""
-    return _out(_array(power, u.W, "power") * _array(wavelength, u.m, "wavelength") / (_H * _C))
+    return _out(_array(power, "W", "power") * _array(wavelength, "m", "wavelength") / (_H * _C))
 
 
 def return_photon_rate(power, wavelength, beta, *, reflectivity, collected_fraction=1.0):
@@ -288,14 +287,14 @@ def planck_radiance(wavelength, temperature):
     ----------
     Planck (1901); Rybicki & Lightman (1979) eq. 1.52.
     """
-    lam = _array(wavelength, u.m, "wavelength")
-    x = _H * _C / (lam * positive(temperature, u.K, "temperature") * _K)
+    lam = _array(wavelength, "m", "wavelength")
+    x = _H * _C / (lam * positive(temperature, "K", "temperature") * _K)
     return _out(2 * _H * _C**2 / lam**5 * np.exp(-x) / -np.expm1(-x))
 
 
 def planck_photon_radiance(wavelength, temperature):
     """Photon spectral radiance N_λ = B_λ λ/(hc) = 2c/λ⁴ / (e^{hc/λkT} − 1) [s⁻¹ m⁻² sr⁻¹ m⁻¹]."""
-    lam = _array(wavelength, u.m, "wavelength")
+    lam = _array(wavelength, "m", "wavelength")
     return _out(np.asarray(planck_radiance(lam, temperature)) * lam / (_H * _C))
 
 
@@ -323,9 +322,9 @@ def band_photon_radiance(wavelength_min, wavelength_max, temperature):
     ----------
     Widger & Woodall (1976); Rybicki & Lightman (1979) §1.5.
     """
-    t = positive(temperature, u.K, "temperature")
-    lo = _array(wavelength_min, u.m, "wavelength_min")
-    hi = _array(wavelength_max, u.m, "wavelength_max")
+    t = positive(temperature, "K", "temperature")
+    lo = _array(wavelength_min, "m", "wavelength_min")
+    hi = _array(wavelength_max, "m", "wavelength_max")
     if np.any(lo <= 0) or np.any(hi < lo):
         raise ParameterError("band edges must satisfy 0 < wavelength_min <= wavelength_max")
     scale = 2 * (_K * t) ** 3 / (_H**3 * _C**2)
@@ -350,7 +349,7 @@ def thermal_photon_rate(beta, z, *, wavelength_min, wavelength_max, temperature,
         v/c and distance [m] at emission.
     wavelength_min, wavelength_max : float or array
         Sensing band at the projector [m].
-    temperature : float, str or Quantity
+    temperature : float or Quantity
         Sail temperature T_s [K].
     sail_diameter : float
         D_s [m].
@@ -364,12 +363,12 @@ def thermal_photon_rate(beta, z, *, wavelength_min, wavelength_max, temperature,
     Rybicki & Lightman (1979) §4.9 (I_ν/ν³ invariant).
     """
     d = np.asarray(doppler_factor(beta))
-    zz = _array(z, u.m, "z")
-    lo = _array(wavelength_min, u.m, "wavelength_min") / d
-    hi = _array(wavelength_max, u.m, "wavelength_max") / d
-    a_s = math.pi * positive(sail_diameter, u.m, "sail_diameter") ** 2 / 4
-    a_c = positive(collecting_area, u.m**2, "collecting_area")
-    eps = to_si(emissivity, u.dimensionless_unscaled, "emissivity")
+    zz = _array(z, "m", "z")
+    lo = _array(wavelength_min, "m", "wavelength_min") / d
+    hi = _array(wavelength_max, "m", "wavelength_max") / d
+    a_s = math.pi * positive(sail_diameter, "m", "sail_diameter") ** 2 / 4
+    a_c = positive(collecting_area, "m2", "collecting_area")
+    eps = to_si(emissivity, "", "emissivity")
     if not 0 <= eps <= 1:
         raise ParameterError(f"emissivity must be in [0, 1], got {eps!r}")
     n_band = np.asarray(band_photon_radiance(lo, hi, temperature))
@@ -396,7 +395,7 @@ class TopHatFilter:
     optical_density: float = 6.0
 
     def __post_init__(self):
-        object.__setattr__(self, "bandwidth", positive(self.bandwidth, u.m, "bandwidth"))
+        object.__setattr__(self, "bandwidth", positive(self.bandwidth, "m", "bandwidth"))
         if not 0 < self.peak_transmission <= 1:
             raise ParameterError(f"peak_transmission must be in (0, 1], got {self.peak_transmission!r}")
         if not self.optical_density >= 0:
@@ -404,14 +403,14 @@ class TopHatFilter:
 
     def transmission(self, wavelength, centre):
         """Transmission at ``wavelength`` of the filter centred on ``centre`` [dimensionless]."""
-        lam = _array(wavelength, u.m, "wavelength")
-        c = _array(centre, u.m, "centre")
+        lam = _array(wavelength, "m", "wavelength")
+        c = _array(centre, "m", "centre")
         inside = np.abs(lam - c) <= 0.5 * self.bandwidth
         return _out(np.where(inside, self.peak_transmission, 10.0 ** -self.optical_density))
 
     def band(self, centre) -> tuple:
         """Pass-band edges (λ1, λ2) [m] for the filter centred on ``centre``."""
-        c = _array(centre, u.m, "centre")
+        c = _array(centre, "m", "centre")
         return _out(c - 0.5 * self.bandwidth), _out(c + 0.5 * self.bandwidth)
 
 
@@ -423,10 +422,10 @@ def leak_photon_rate(drive_power, wavelength, centre, *, filter: TopHatFilter, b
     wave-front sensor's field at λ0 (atmospheric and optics backscatter); the seed gives
     no value, so callers must choose one and say so.
     """
-    f = to_si(backscatter_fraction, u.dimensionless_unscaled, "backscatter_fraction")
+    f = to_si(backscatter_fraction, "", "backscatter_fraction")
     if not 0 <= f <= 1:
         raise ParameterError(f"backscatter_fraction must be in [0, 1], got {f!r}")
-    lam0 = positive(wavelength, u.m, "wavelength")
+    lam0 = positive(wavelength, "m", "wavelength")
     t = np.asarray(filter.transmission(lam0, centre))
     return _out(f * np.asarray(photon_rate(drive_power, lam0)) * t)
 
@@ -444,8 +443,8 @@ def earth_rotation_velocity(latitude, launch_angle) -> float:
     ----------
     IERS Conventions (2010) (Ω_E = 7.292115e-5 rad/s); WGS 84 (R_E = 6378137 m).
     """
-    phi = to_si(latitude, u.rad, "latitude")
-    psi = to_si(launch_angle, u.rad, "launch_angle")
+    phi = to_si(latitude, "rad", "latitude")
+    psi = to_si(launch_angle, "rad", "launch_angle")
     return abs(_OMEGA_EARTH * _R_EARTH * math.cos(phi) * math.sin(psi))
 
 
@@ -459,7 +458,7 @@ def point_ahead_angle(transverse_velocity):
     Hardy, *Adaptive Optics for Astronomical Telescopes* (1998), §7.4 (point-ahead
     angle 2v/c for laser communication and beam projection).
     """
-    return _out(2 * np.abs(_array(transverse_velocity, u.m / u.s, "transverse_velocity")) / _C)
+    return _out(2 * np.abs(_array(transverse_velocity, "m/s", "transverse_velocity")) / _C)
 
 
 # ----------------------------------------------------------------------------- sail, diffuse
@@ -500,7 +499,7 @@ class SailModel:
     emissivity: float | None = None
 
     def __post_init__(self):
-        object.__setattr__(self, "diameter", positive(self.diameter, u.m, "diameter"))
+        object.__setattr__(self, "diameter", positive(self.diameter, "m", "diameter"))
         _fractions(self.reflectivity, self.absorptivity)
         if not 0 <= self.diffuse_fraction <= 1:
             raise ParameterError(f"diffuse_fraction must be in [0, 1], got {self.diffuse_fraction!r}")
@@ -509,7 +508,7 @@ class SailModel:
         if self.diffuse == "gaussian" and self.diffuse_fraction > 0 and not self.diffuse_width > 0:
             raise ParameterError("a gaussian diffuse lobe needs diffuse_width > 0 [rad], e.g. 0.01")
         for key in ("figure_rms", "figure_correlation", "diffuse_width"):
-            object.__setattr__(self, key, to_si(getattr(self, key), u.m if "figure" in key else u.rad, key))
+            object.__setattr__(self, key, to_si(getattr(self, key), "m" if "figure" in key else "rad", key))
         if self.figure_rms < 0 or (self.figure_rms > 0 and not self.figure_correlation > 0):
             raise ParameterError("figure_rms must be >= 0 and, when > 0, needs figure_correlation > 0 [m]")
 
@@ -535,8 +534,8 @@ def surface_figure(grid: Grid, rms, correlation_length, rng: np.random.Generator
     ----------
     Goodman, *Statistical Optics* (1985), §2.8 (filtered Gaussian noise).
     """
-    sigma = to_si(rms, u.m, "rms")
-    ell = positive(correlation_length, u.m, "correlation_length")
+    sigma = to_si(rms, "m", "rms")
+    ell = positive(correlation_length, "m", "correlation_length")
     if ell < 2 * grid.dx:
         raise ParameterError(f"correlation_length {ell:.4g} m must be >= 2 pixels ({2 * grid.dx:.4g} m); "
                              "use a finer sail grid")
@@ -562,7 +561,7 @@ def diffuse_irradiance(grid: Grid, z, sail: SailModel) -> np.ndarray:
     McCluney, *Introduction to Radiometry and Photometry* (1994), §2 (Lambertian
     source, inverse-square and cosine laws).
     """
-    zz = positive(z, u.m, "z")
+    zz = positive(z, "m", "z")
     rho2 = grid.r2()
     if sail.diffuse == "lambertian":
         return zz**2 / (math.pi * (zz**2 + rho2) ** 2)
@@ -573,8 +572,8 @@ def diffuse_irradiance(grid: Grid, z, sail: SailModel) -> np.ndarray:
 def diffuse_collected_fraction(aperture_radius, z, sail: SailModel) -> float:
     """Fraction of the diffuse power falling on a centred disk of radius a:
     a²/(a² + z²) (Lambertian, exact), 1 − exp(−a²/(2σ²z²)) (Gaussian, paraxial)."""
-    a = positive(aperture_radius, u.m, "aperture_radius")
-    zz = positive(z, u.m, "z")
+    a = positive(aperture_radius, "m", "aperture_radius")
+    zz = positive(z, "m", "z")
     if sail.diffuse == "lambertian":
         return a * a / (a * a + zz * zz)
     return -math.expm1(-(a * a) / (2 * (sail.diffuse_width * zz) ** 2))
@@ -589,7 +588,7 @@ def airy_encircled(v):
     """
     from scipy.special import j0, j1
 
-    vv = _array(v, u.dimensionless_unscaled, "v")
+    vv = _array(v, "", "v")
     small = vv < 1e-3
     series = vv**2 / 4 * (1 - vv**2 / 8)  # cancellation-free for small v
     return _out(np.where(small, series, 1 - j0(vv) ** 2 - j1(vv) ** 2))
@@ -615,10 +614,10 @@ def sail_plane_field(z, *, wavelength, aperture_diameter, sail_diameter, n: int 
     from .plan import execute, plan_for_field
     from .sources import from_aperture
 
-    zz = positive(z, u.m, "z")
-    db = positive(aperture_diameter, u.m, "aperture_diameter")
-    ds = positive(sail_diameter, u.m, "sail_diameter")
-    reach = db / 2 + (0.0 if segment_size is None else positive(segment_size, u.m, "segment_size") / math.sqrt(3))
+    zz = positive(z, "m", "z")
+    db = positive(aperture_diameter, "m", "aperture_diameter")
+    ds = positive(sail_diameter, "m", "sail_diameter")
+    reach = db / 2 + (0.0 if segment_size is None else positive(segment_size, "m", "segment_size") / math.sqrt(3))
     grid = Grid((n, n), 2 * reach * 1.04 / n)
     if segment_size is None:
         aperture = circular(grid, db)
@@ -744,11 +743,11 @@ def collect(field_at_projector: Field, diffuse_map, aperture, *, reflected_power
     ids = getattr(aperture, "segment_ids", None)
     if ids is not None:
         seg = np.bincount(ids[ids >= 0], weights=pixel[ids >= 0], minlength=aperture.n_segments)
-    sub = _subapertures(pixel, trans, field_at_projector.grid, positive(subaperture_size, u.m, "subaperture_size"))
+    sub = _subapertures(pixel, trans, field_at_projector.grid, positive(subaperture_size, "m", "subaperture_size"))
     return float(spec_map.sum() / total), float(diff_map.sum() / total), seg, sub
 
 
-def return_light(z, beta, *, wavelength, aperture_diameter, sail: SailModel, subaperture_size="10 cm",
+def return_light(z, beta, *, wavelength, aperture_diameter, sail: SailModel, subaperture_size=0.1,
                  n: int = 256, n_sail: int = 256, segment_size=None, gap=0.0, rng=None) -> ReturnCollection:
     """Return light collected at the projector for the sail at distance z, speed β.
 
@@ -760,16 +759,16 @@ def return_light(z, beta, *, wavelength, aperture_diameter, sail: SailModel, sub
 
     Parameters
     ----------
-    z : float, str or Quantity
+    z : float or Quantity
         Projector-to-sail distance [m].
     beta : float
         v/c at the reflection.
-    wavelength : float, str or Quantity
+    wavelength : float or Quantity
         Drive wavelength λ0 [m].
-    aperture_diameter : float, str or Quantity
+    aperture_diameter : float or Quantity
         Projector diameter D_b [m].
     sail : SailModel
-    subaperture_size : float, str or Quantity
+    subaperture_size : float or Quantity
         Side of the square wave-front-sensor sub-apertures [m].
     n, n_sail : int
         Samples across the projector and the sail windows.
@@ -789,7 +788,7 @@ def return_light(z, beta, *, wavelength, aperture_diameter, sail: SailModel, sub
     from .apertures import circular
     from .plan import execute, plan_for_field
 
-    zz = positive(z, u.m, "z")
+    zz = positive(z, "m", "z")
     source, incident, aperture = sail_plane_field(zz, wavelength=wavelength, aperture_diameter=aperture_diameter,
                                                   sail_diameter=sail.diameter, n=n, n_sail=n_sail,
                                                   segment_size=segment_size, gap=gap)

@@ -19,7 +19,6 @@ carried 6.4e5 W of a requested 1 W). Gaussians need w0 >= ``MIN_WAIST_PIXELS = 2
 
 import warnings
 
-import astropy.units as u
 import numpy as np
 
 from ._units import positive, to_si
@@ -39,7 +38,7 @@ def focus_curvature(focus) -> float:
 
     Parameters
     ----------
-    focus : float, str or Quantity
+    focus : float or Quantity
         Distance to the focus [m], nonzero; > 0 converging (real focus downstream),
         < 0 diverging from a virtual focus ``|focus|`` behind the source.
 
@@ -53,7 +52,7 @@ def focus_curvature(focus) -> float:
     Thin-lens phase exp(-i k r² / (2f)) (Goodman, *Introduction to Fourier Optics*,
     3rd ed., eq. 5-10), time dependence exp(-iωt).
     """
-    f = to_si(focus, u.m, "focus")
+    f = to_si(focus, "m", "focus")
     if f == 0:
         raise ParameterError("focus must be a nonzero distance [m] (use focus=None for a collimated beam)")
     return -1.0 / f
@@ -68,9 +67,9 @@ def defocus_curvature(defocus_waves, aperture_radius, wavelength) -> float:
     ----------
     defocus_waves : float
         Peak defocus W at the aperture edge [waves]; > 0 diverging, < 0 converging.
-    aperture_radius : float, str or Quantity
+    aperture_radius : float or Quantity
         Radius a at which the defocus is W waves [m], > 0.
-    wavelength : float, str or Quantity
+    wavelength : float or Quantity
         Wavelength [m], > 0.
 
     Returns
@@ -82,9 +81,9 @@ def defocus_curvature(defocus_waves, aperture_radius, wavelength) -> float:
     ----------
     Defocus OPD W λ (r/a)² (Born & Wolf, *Principles of Optics*, §9.2, the W_020 term).
     """
-    w = to_si(defocus_waves, u.dimensionless_unscaled, "defocus_waves")
-    a = positive(aperture_radius, u.m, "aperture_radius")
-    return 2.0 * w * positive(wavelength, u.m, "wavelength") / a**2
+    w = to_si(defocus_waves, "", "defocus_waves")
+    a = positive(aperture_radius, "m", "aperture_radius")
+    return 2.0 * w * positive(wavelength, "m", "wavelength") / a**2
 
 
 def _curvature(focus, defocus_waves, radius, wavelength) -> float:
@@ -103,9 +102,9 @@ def gaussian_aperture_transmission(w0, diameter) -> float:
 
     Parameters
     ----------
-    w0 : float, str or Quantity
+    w0 : float or Quantity
         1/e² intensity radius of the beam at the aperture [m], > 0.
-    diameter : float, str or Quantity
+    diameter : float or Quantity
         Aperture diameter D = 2a [m], > 0.
 
     Returns
@@ -117,8 +116,8 @@ def gaussian_aperture_transmission(w0, diameter) -> float:
     ----------
     Siegman, *Lasers* (1986), §17.1, eq. 17.3 (power through an aperture of radius a).
     """
-    w = positive(w0, u.m, "w0")
-    a = 0.5 * positive(diameter, u.m, "diameter")
+    w = positive(w0, "m", "w0")
+    a = 0.5 * positive(diameter, "m", "diameter")
     return float(-np.expm1(-2.0 * a**2 / w**2))
 
 
@@ -168,15 +167,15 @@ def gaussian(grid: Grid, wavelength, *, w0, power=1.0, aperture_diameter=None, f
     ----------
     grid : Grid
         Sampling.
-    wavelength : float, str or Quantity
+    wavelength : float or Quantity
         Wavelength [m], > 0.
-    w0 : float, str or Quantity
+    w0 : float or Quantity
         1/e² intensity radius [m], > 0.
-    power : float, str or Quantity, optional
+    power : float or Quantity, optional
         Power of the untruncated beam [W], > 0.
-    aperture_diameter : float, str or Quantity, optional
+    aperture_diameter : float or Quantity, optional
         Diameter of the truncating circular aperture [m].
-    focus : float, str or Quantity, optional
+    focus : float or Quantity, optional
         Focus distance [m]; sets ``curvature = -1/focus`` (never sampled).
     defocus_waves : float, optional
         Defocus [waves] at the aperture edge (at r = w0 without an aperture); adds
@@ -190,16 +189,16 @@ def gaussian(grid: Grid, wavelength, *, w0, power=1.0, aperture_diameter=None, f
     ----------
     Siegman, *Lasers* (1986), eq. 17.5 (TEM00 amplitude normalised to power P).
     """
-    lam = positive(wavelength, u.m, "wavelength")
-    w = positive(w0, u.m, "w0")
-    p = positive(power, u.W, "power")
+    lam = positive(wavelength, "m", "wavelength")
+    w = positive(w0, "m", "w0")
+    p = positive(power, "W", "power")
     require_resolved(grid, w, "w0", "Gaussian beam", MIN_WAIST_PIXELS)
     amp = np.sqrt(2.0 * p / (np.pi * w**2)) * np.exp(-grid.r2() / w**2)
     if aperture_diameter is None:
         _warn_gaussian_clip(grid, w)
         radius = w
     else:
-        radius = 0.5 * positive(aperture_diameter, u.m, "aperture_diameter")
+        radius = 0.5 * positive(aperture_diameter, "m", "aperture_diameter")
         _check_fits(grid, radius, radius, f"aperture_diameter = {2 * radius:.6g} m")
         require_resolved(grid, 2 * radius, "aperture_diameter", "circular aperture")
         amp = amp * circular(grid, 2 * radius)
@@ -214,13 +213,13 @@ def flat_top(grid: Grid, wavelength, *, diameter, power=1.0, focus=None, defocus
     ----------
     grid : Grid
         Sampling; the aperture must lie inside its window.
-    wavelength : float, str or Quantity
+    wavelength : float or Quantity
         Wavelength [m], > 0.
-    diameter : float, str or Quantity
+    diameter : float or Quantity
         Aperture diameter D [m], >= ``apertures.MIN_FEATURE_PIXELS`` dx = 4 dx (else
         :class:`SamplingError`; central-lobe power then errs by ≈ 1.1 (dx/D)², < 8 %,
         and ``Field.power`` falls short of P by < 2 dx/D; :mod:`waveoptics.apertures`).
-    power : float, str or Quantity, optional
+    power : float or Quantity, optional
         Power after the aperture [W], > 0.
     focus, defocus_waves : optional
         As for :func:`gaussian`; defocus is given at the edge r = D/2.
@@ -237,7 +236,7 @@ def flat_top(grid: Grid, wavelength, *, diameter, power=1.0, focus=None, defocus
     Goodman, *Introduction to Fourier Optics*, §4.4.2 (uniformly illuminated circular
     aperture, the Airy-pattern source).
     """
-    d = positive(diameter, u.m, "diameter")
+    d = positive(diameter, "m", "diameter")
     require_resolved(grid, d, "diameter", "circular aperture")
     return from_aperture(grid, wavelength, circular(grid, d), power=power, focus=focus,
                          defocus_waves=defocus_waves, aperture_radius=0.5 * d, normalize=normalize)
@@ -286,20 +285,20 @@ def from_aperture(grid: Grid, wavelength, transmission, *, power=1.0, phase=None
     ----------
     grid : Grid
         Sampling.
-    wavelength : float, str or Quantity
+    wavelength : float or Quantity
         Wavelength [m], > 0.
     transmission : array_like, shape ``grid.shape``, or SegmentedAperture
         Amplitude transmission in [0, 1], not all zero (an object with a
         ``transmission`` attribute, e.g. a SegmentedAperture, is read through it).
-    power : float, str or Quantity, optional
+    power : float or Quantity, optional
         Power after the aperture [W], > 0.
     phase : array_like, optional
         Phase map [rad] (e.g. :meth:`SegmentedAperture.phase`).
-    focus : float, str or Quantity, optional
+    focus : float or Quantity, optional
         Focus distance [m]; ``curvature = -1/focus``.
     defocus_waves : float, optional
         Defocus [waves] at ``aperture_radius`` (required with it).
-    aperture_radius : float, str or Quantity, optional
+    aperture_radius : float or Quantity, optional
         Radius [m] at which ``defocus_waves`` is given.
     normalize : {"aperture", "samples"}
         Which power equals P (above).
@@ -313,8 +312,8 @@ def from_aperture(grid: Grid, wavelength, transmission, *, power=1.0, phase=None
     Power Σ |U|² dx² of a sampled field (Parseval); box-filtered aperture sampling as in
     Schmidt, *Numerical Simulation of Optical Wave Propagation* (2010), §3.
     """
-    lam = positive(wavelength, u.m, "wavelength")
-    p = positive(power, u.W, "power")
+    lam = positive(wavelength, "m", "wavelength")
+    p = positive(power, "W", "power")
     t = _check_map(grid, getattr(transmission, "transmission", transmission), "transmission")
     if t.min() < 0 or t.max() > 1:
         raise ParameterError(f"transmission must lie in [0, 1], got range [{t.min():.6g}, {t.max():.6g}]")

@@ -142,7 +142,7 @@ def test_circular_fourier_transform_converges_at_second_order():
 def test_annular_area_matches_difference_of_disks():
     """Σ T dx² = π(R² − r²) to round-off; T stays in [0, 1]."""
     grid = Grid(200, 0.01)
-    t = annular(grid, "1.6 m", 50 * u.cm, center=(0.05, 0.0))
+    t = annular(grid, 1.6, 50 * u.cm, center=(0.05, 0.0))
     assert t.sum() * grid.dx**2 == pytest.approx(np.pi * (0.8**2 - 0.25**2), rel=1e-13)
     assert 0 <= t.min() and t.max() <= 1
     assert t[100, 105] == 0.0  # the obscured centre
@@ -255,7 +255,7 @@ def test_segmented_area_and_fill_factors_match_analytic():
         assert measured / cells == pytest.approx((f / (f + g)) ** 2, rel=1e-12)
         assert seg.lattice_fill_factor == pytest.approx((f / (f + g)) ** 2, rel=1e-15)
         assert seg.fill_factor == pytest.approx(seg.area / (np.pi * 4.0**2 / 4), rel=1e-15)
-    assert hexagon_area("2 m") == pytest.approx(3 * SQRT3 / 2 * (2 / SQRT3) ** 2)
+    assert hexagon_area(2.0) == pytest.approx(3 * SQRT3 / 2 * (2 / SQRT3) ** 2)
 
 
 def test_segmented_fourier_transform_converges_at_second_order():
@@ -359,7 +359,7 @@ def test_phase_accepts_quantities_and_scalars():
     """Piston 100 nm on every segment at 1 µm is 0.2π rad; tip in µrad converts to rad."""
     grid = Grid(64, 0.1)
     seg = hexagonal_segmented(grid, diameter=4.0, segment_size=0.9, gap=0.05)
-    phase = seg.phase("1 um", piston=100 * u.nm)
+    phase = seg.phase(1 * u.um, piston=100 * u.nm)
     assert np.allclose(phase[seg.segment_ids >= 0], 0.2 * np.pi, rtol=1e-12)
     a = seg.phase(1e-6, tip=2 * u.urad)
     b = seg.phase(1e-6, tip=2e-6)
@@ -370,7 +370,7 @@ def test_phase_accepts_quantities_and_scalars():
 @pytest.mark.parametrize("call, words", [
     (lambda g: circular(g, 0.0), "diameter must be > 0"),
     (lambda g: circular(g, float("nan")), "diameter must be finite"),
-    (lambda g: circular(g, "3 m"), "N >= 301"),
+    (lambda g: circular(g, 3.0), "N >= 301"),
     (lambda g: circular(g, 1.0, center=(0.9, 0)), "dx >="),
     (lambda g: annular(g, 1.0, 1.0), "inner_diameter"),
     (lambda g: hexagonal_segmented(g, diameter=2.0, segment_size=-1), "segment_size"),

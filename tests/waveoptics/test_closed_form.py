@@ -86,7 +86,7 @@ def test_branches_are_continuous_at_switch():
 
 def test_tau_alpha_and_branch_follow_eqs_1_2():
     """tau = 8 lambda z/(D_s D_b), alpha = sqrt(2 pi/tau) (seed eqs. 1-2), Quantities accepted."""
-    tau = parkin_tau("4e9 m", 1060 * u.nm, "2 m", "4 km")
+    tau = parkin_tau(4e9 * u.m, 1060 * u.nm, 2.0, 4 * u.km)
     assert tau == pytest.approx(8 * 1060e-9 * 4e9 / (2 * 4000), rel=1e-15)
     alpha = parkin_alpha(4e9, 1060e-9, 2.0, 4000.0)
     assert alpha == pytest.approx(np.sqrt(2 * np.pi / tau), rel=1e-15)

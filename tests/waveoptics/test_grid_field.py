@@ -16,8 +16,8 @@ def test_grid_coordinates_are_fft_centred():
         assert g.extent == (n * 0.5, n * 0.5)
 
 
-def test_grid_accepts_quantities_and_strings():
-    assert Grid(4, "2 mm").dx == pytest.approx(2e-3)
+def test_grid_takes_si_floats_and_quantities_through_their_own_conversion():
+    assert Grid(4, 2e-3).dx == pytest.approx(2e-3)
     assert Grid(4, 3 * u.um).dx == pytest.approx(3e-6)
     assert Grid((4, 6), 1.0).shape == (4, 6)
 
@@ -52,7 +52,7 @@ def test_field_rejects_non_finite_data(bad):
         Field(data, Grid(4, 1.0), 1e-6)
 
 
-@pytest.mark.parametrize("bad", [0, -1e-6, "0 nm", float("nan")])
+@pytest.mark.parametrize("bad", [0, -1e-6, 0 * u.nm, float("nan")])
 def test_field_rejects_non_positive_wavelength(bad):
     with pytest.raises(ParameterError, match="wavelength"):
         Field(np.ones((4, 4)), Grid(4, 1.0), bad)
@@ -99,3 +99,34 @@ def test_with_curvature_keeps_the_physical_field():
     f = _gauss_field().replace(curvature=2.0)
     g = f.with_curvature(-1.0)
     np.testing.assert_allclose(g.physical(), f.physical(), atol=1e-14)
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda: Grid(4, "2 mm"), "dx"),
+    (lambda: Field(np.ones((4, 4)), Grid(4, 1.0), "1064 nm"), "wavelength"),
+    (lambda: Grid(4, 3 * u.kg), "dx"),
+])
+def test_text_and_wrong_dimensions_are_refused_naming_the_parameter(call, name):
+    """waveoptics takes SI numbers: text with units is refused (the one parser is
+    lightsail.units), a Quantity of the wrong dimension is refused by its own
+    conversion; both as ParameterError naming the parameter."""
+    with pytest.raises(ParameterError, match=name):
+        call()
+
+
+def test_import_waveoptics_loads_no_astropy():
+    """Units only at the edge: the physics package never imports astropy."""
+    import subprocess
+    import sys
+
+    code = "import sys, waveoptics, waveoptics.efficiency, waveoptics.radiometry; print('astropy' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
+@pytest.mark.parametrize("budget, expected", [("4 GiB", 4 * 2**30), ("10MiB", 10 * 2**20), ("1e9 B", 10**9),
+                                              (123456, 123456), (2 * u.GiB, 2 * 2**30)])
+def test_memory_budget_reads_bytes_from_int_text_or_quantity(budget, expected):
+    from waveoptics._units import to_bytes
+
+    assert to_bytes(budget) == expected

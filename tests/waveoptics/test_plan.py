@@ -17,8 +17,8 @@ WAVELENGTH = 1.064e-6
 def test_launch_geometry_focused_at_sail_uses_the_zoom_transform():
     """4 km aperture focused at 1.9e8 m: the residual chirp vanishes, so the zoom
     transform samples the 2 m sail window at the far-field Nyquist pitch λz/(qD)."""
-    plan = plan_propagation(n=512, dx="8 m", z="1.9e8 m", wavelength="1060 nm", source_diameter="4 km",
-                            window="2 m", curvature=-1 / 1.9e8)
+    plan = plan_propagation(n=512, dx=8.0, z=1.9e8, wavelength=1060e-9, source_diameter=4000.0,
+                            window=2.0, curvature=-1 / 1.9e8)
     assert [s.kind for s in plan.steps] == ["zoom-fresnel"]
     assert plan.output_grid.dx <= 1.06e-6 * 1.9e8 / (2 * 4000) * (1 + 1e-12)
     assert plan.output_grid.n * plan.output_grid.dx >= 2.0
@@ -52,7 +52,7 @@ def test_memory_budget_is_enforced():
 
 @pytest.mark.parametrize("kwargs, name", [
     (dict(wavelength=-1e-6), "wavelength"), (dict(z=0), "z"), (dict(dx="nan m"), "dx"),
-    (dict(memory_budget="lots"), "memory_budget"), (dict(n=1), "n"), (dict(window="-2 m"), "window"),
+    (dict(memory_budget="lots"), "memory_budget"), (dict(n=1), "n"), (dict(window=-2.0), "window"),
 ])
 def test_bad_planner_input_names_the_parameter(kwargs, name):
     base = dict(n=64, dx=1e-3, z=1.0, wavelength=WAVELENGTH)

@@ -286,7 +286,7 @@ def test_segments_partition_the_collected_power_and_share_a_uniform_return():
     edge, up to ~8 %; bound 12 %."""
     sail = rad.SailModel(2.0)
     res = rad.return_light(1e11, 0.14, wavelength=LAM0, aperture_diameter=4000.0, sail=sail, n=128, n_sail=48,
-                           segment_size="500 m")
+                           segment_size=500.0)
     seg = res.segment_fractions
     assert seg.sum() == pytest.approx(res.collected_fraction, rel=1e-12)
     full = seg[:7]  # centre and first ring lie well inside the window and the aperture

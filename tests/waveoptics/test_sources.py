@@ -28,8 +28,8 @@ def _order(dxs, errors):
 def test_gaussian_amplitude_matches_siegman_formula():
     """U = sqrt(2P/(π w0²)) exp(−r²/w0²) sampled at pixel centres (Siegman eq. 17.5),
     exact to round-off; flat phase, no curvature."""
-    grid = Grid(128, "1 mm")
-    field = gaussian(grid, "1064 nm", w0="1.5 cm", power="3 W")
+    grid = Grid(128, 1e-3)
+    field = gaussian(grid, 1064e-9, w0=1.5e-2, power=3.0)
     x, y = grid.coords()
     expected = np.sqrt(2 * 3.0 / (np.pi * 0.015**2)) * np.exp(-(x**2 + y**2) / 0.015**2)
     assert np.allclose(field.data, expected, rtol=1e-13, atol=0)
@@ -82,7 +82,7 @@ def test_flat_top_irradiance_is_4p_over_pi_d2():
     """Uniform irradiance 4P/(πD²) inside (Goodman §4.4.2) and Σ|A|² T dx² = P; with
     normalize='samples', Field.power = P exactly instead."""
     grid = Grid(256, 0.01)
-    field = flat_top(grid, WAVELENGTH, diameter="1.7 m", power=5 * u.W)
+    field = flat_top(grid, WAVELENGTH, diameter=1.7, power=5 * u.W)
     t = circular(grid, 1.7)
     inside = t == 1
     assert np.allclose(field.intensity[inside], 4 * 5.0 / (np.pi * 1.7**2), rtol=1e-13)
@@ -113,7 +113,7 @@ def test_focus_sets_converging_curvature():
     """focus f gives curvature −1/f (lens phase −k r²/(2f), Goodman eq. 5-10); it is carried
     analytically, so the sampled data stay real."""
     grid = Grid(64, 0.01)
-    field = gaussian(grid, WAVELENGTH, w0=0.1, focus="10 km")
+    field = gaussian(grid, WAVELENGTH, w0=0.1, focus=1e4)
     assert field.curvature == pytest.approx(-1e-4, rel=1e-15)
     assert np.all(field.data.imag == 0)
     assert focus_curvature(-2.0) == 0.5  # virtual focus 2 m behind: diverging
@@ -155,8 +155,8 @@ def test_unresolved_gaussian_of_issue_10_is_refused_with_the_pitch_that_resolves
     naming w0, the constraint w0 >= 2 dx and dx <= 0.5 mm; that dx is accepted and then
     carries the power (Siegman eq. 17.5 normalisation) to 1.1e-8."""
     with pytest.raises(SamplingError, match=r"^w0 = 0.001 m .*w0 >= 2 dx needed.*use dx <= 0.0005 m$") as e:
-        gaussian(Grid(64, 1.0), "1064 nm", w0="1 mm", power=1.0)
-    field = gaussian(Grid(16, _suggested_dx(str(e.value))), "1064 nm", w0="1 mm", power=1.0)
+        gaussian(Grid(64, 1.0), 1064e-9, w0=1e-3, power=1.0)
+    field = gaussian(Grid(16, _suggested_dx(str(e.value))), 1064e-9, w0=1e-3, power=1.0)
     assert field.power == pytest.approx(1.0, rel=1.2e-8)
 
 
@@ -246,7 +246,7 @@ def test_source_is_refused_with_a_working_pitch_or_holds_its_power(w0_px, d_px):
     (lambda g: gaussian(g, WAVELENGTH, w0=0.1, aperture_diameter=3.0), "aperture_diameter.*N >= 301"),
     (lambda g: gaussian(g, WAVELENGTH, w0=0.1, focus=0.0), "focus must be a nonzero"),
     (lambda g: flat_top(g, WAVELENGTH, diameter=-1.0), "diameter must be > 0"),
-    (lambda g: flat_top(g, WAVELENGTH, diameter="3 m"), "diameter.*dx >="),
+    (lambda g: flat_top(g, WAVELENGTH, diameter=3.0), "diameter.*dx >="),
     (lambda g: flat_top(g, WAVELENGTH, diameter=1.0, normalize="peak"), "normalize"),
     (lambda g: from_aperture(g, WAVELENGTH, np.ones((4, 4))), "shape"),
     (lambda g: from_aperture(g, WAVELENGTH, np.zeros(g.shape)), "zero everywhere"),
@@ -255,7 +255,7 @@ def test_source_is_refused_with_a_working_pitch_or_holds_its_power(w0_px, d_px):
     (lambda g: from_aperture(g, WAVELENGTH, np.ones(g.shape), defocus_waves=1), "aperture_radius"),
     (lambda g: from_aperture(g, WAVELENGTH, np.ones(g.shape), phase=np.ones((2, 2))), "phase shape"),
     (lambda g: defocus_curvature(1.0, 0.0, WAVELENGTH), "aperture_radius"),
-    (lambda g: gaussian_aperture_transmission(0.1, "-1 m"), "diameter"),
+    (lambda g: gaussian_aperture_transmission(0.1, -1.0), "diameter"),
 ])
 def test_bad_input_raises_parameter_error_naming_it(call, words):
     """Non-physical input raises ParameterError naming the parameter and the fix."""
