@@ -238,32 +238,26 @@ def _node(z, r, beta, scenario, options, sail):
 def _nodes(table, scenario, options, sail, progress) -> tuple:
     """Wave optics at ``n_nodes`` log-spaced distances, then at the midpoint (in log z) of
     every interval, splitting those where the interpolant misses the midpoint's collected
-    fraction by more than ``tolerance`` (relative) until all pass or ``max_nodes``.
+    fraction by ``tolerance`` (relative) or more until all pass or ``max_nodes``
+    (:func:`waveoptics.tabulate.refine_log_z`, the package's one log-z tabulator).
     Returns (nodes sorted by z, largest relative midpoint miss of the final interpolant)."""
+    from waveoptics.tabulate import refine_log_z
+
     r, beta = (np.asarray(table[c], dtype=float) for c in ("r", "beta"))
-    done, count = {}, [0, options.n_nodes]
-
-    def evaluate(zs):
-        for z in zs:
-            if z not in done:
-                done[z] = _node(z, r, beta, scenario, options, sail)
-                count[0] += 1
-                if progress is not None:
-                    progress(count[0], max(count))
-
     if not r.max() > r.min():
         raise InputError("the launch's distance r does not change: nothing to interpolate (rerun `lightsail launch`)")
-    zs = [float(z) for z in np.geomspace(r.min(), r.max(), options.n_nodes)]
-    while True:
-        mids = [math.sqrt(a * b) for a, b in zip(zs[:-1], zs[1:])]
-        count[1] = len(done) + len([z for z in zs + mids if z not in done])
-        evaluate(zs + mids)
-        pred = _interp_log(np.array(zs), [done[z].collected_fraction for z in zs], np.array(mids))
-        miss = np.abs(pred / np.array([done[m].collected_fraction for m in mids]) - 1)
-        bad = [m for m, e in zip(mids, miss) if e > options.tolerance]
-        if not bad or len(zs) + len(bad) > options.max_nodes:
-            return [done[z] for z in zs], float(miss.max())
-        zs = sorted(zs + bad)
+    ref = refine_log_z(lambda z: _node(z, r, beta, scenario, options, sail), float(r.min()), float(r.max()),
+                       n_nodes=options.n_nodes, value=lambda res: res.collected_fraction, fit=_log_pchip,
+                       tolerance=options.tolerance, relative=True, max_nodes=options.max_nodes, progress=progress)
+    return [ref.results[z] for z in ref.nodes], ref.miss
+
+
+def _log_pchip(log_z, values):
+    """Monotone cubic (PCHIP) of log(value) in log z, as a function of log z."""
+    from scipy.interpolate import PchipInterpolator
+
+    f = PchipInterpolator(log_z, np.log(np.maximum(np.asarray(values, dtype=float), 1e-300)))
+    return lambda x: np.exp(f(np.clip(x, log_z[0], log_z[-1])))
 
 
 def _beam_note(launch_summary: dict) -> str | None:
@@ -278,10 +272,7 @@ def _beam_note(launch_summary: dict) -> str | None:
 
 
 def _interp_log(z_nodes, values, z):
-    from scipy.interpolate import PchipInterpolator
-
-    v = np.log(np.maximum(np.asarray(values, dtype=float), 1e-300))
-    return np.exp(PchipInterpolator(np.log(z_nodes), v)(np.log(np.clip(z, z_nodes[0], z_nodes[-1]))))
+    return _log_pchip(np.log(z_nodes), values)(np.log(z))
 
 
 def _aperture_area(options: ReturnOptions, db: float, nodes) -> float:
