@@ -285,23 +285,13 @@ def _core(vacuum_intensity, grid, core_level: float) -> np.ndarray:
 
 
 def _vacuum_planes(plan, field) -> tuple:
-    """Vacuum intensity at every screen plane (the steps of ``plan`` run piecewise)."""
-    from dataclasses import replace
+    """Vacuum intensity at every screen plane (the plan run once with zero-phase screens,
+    keeping its planes: :func:`waveoptics.plan.execute` ``keep_planes``)."""
+    from waveoptics.plan import execute
 
-    from waveoptics.plan import Plan, execute
-
-    out, start = [], 0
-    for i, step in enumerate(plan.steps):
-        if step.screen is None:
-            continue
-        steps = tuple(replace(s, screen=None) for s in plan.steps[start:i + 1])
-        sub = Plan(steps, plan.wavelength, sum(s.z for s in steps), field.grid.n, field.grid.dx,
-                   plan.source_diameter, field.curvature, plan.window, plan.memory_bytes,
-                   plan.memory_budget, (), (), plan.dtype)
-        field = execute(sub, field).field
-        out.append(field.intensity)
-        start = i + 1
-    return tuple(out)
+    flat = [np.zeros(g.shape) for g in plan.screen_grids]
+    prop = execute(plan, field, flat, keep_planes=True)
+    return tuple(f.intensity for f in prop.screen_planes())
 
 
 def _layers(profile, zs, r0s, opd, plan, prop, planes, wavelength, core_level) -> tuple:

@@ -169,7 +169,8 @@ class Propagation:
 
     ``lost_fraction`` = 1 − power_out/power_in = ``absorbed_fraction`` (taken by the
     absorbing boundaries) + ``outside_fraction`` (outside the output window or
-    removed by band limits).
+    removed by band limits). ``planes``: with ``execute(..., keep_planes=True)`` the
+    field after every step (its screen and absorber applied), in step order; else ().
     """
 
     field: Field
@@ -178,6 +179,13 @@ class Propagation:
     power_out: float
     absorbed_fraction: float
     per_step_power: tuple = dc_field(default=())
+    planes: tuple = dc_field(default=(), repr=False)
+
+    def screen_planes(self) -> tuple:
+        """The kept fields at the screen planes, in screen order (needs ``keep_planes``)."""
+        if not self.planes:
+            raise ParameterError("screen_planes needs execute(..., keep_planes=True)")
+        return tuple(f for f, s in zip(self.planes, self.plan.steps) if s.screen is not None)
 
     @property
     def lost_fraction(self) -> float:
@@ -681,7 +689,8 @@ def absorbing_boundary(grid: Grid, order: int = 16, fraction: float = 0.47) -> n
     return np.exp(-((grid.r2() / width**2) ** (order / 2)))
 
 
-def execute(plan: Plan, field: Field, screens=None, *, backend=None, progress=None) -> Propagation:
+def execute(plan: Plan, field: Field, screens=None, *, backend=None, progress=None,
+            keep_planes: bool = False) -> Propagation:
     """Run ``plan`` on ``field``.
 
     Parameters
@@ -695,6 +704,9 @@ def execute(plan: Plan, field: Field, screens=None, *, backend=None, progress=No
         matching ``plan.screen_grids`` grid.
     backend : FFT backend name or instance, optional.
     progress : callable(done, total), optional.
+    keep_planes : bool
+        Keep the field after every step in ``Propagation.planes`` (e.g. the vacuum
+        field at each screen plane of a split-step plan, without rebuilding sub-plans).
 
     Returns
     -------
@@ -703,7 +715,7 @@ def execute(plan: Plan, field: Field, screens=None, *, backend=None, progress=No
     _check_matches(plan, field)
     screens = _check_screens(plan, screens)
     p_in = field.power
-    absorbed, powers = 0.0, []
+    absorbed, powers, planes = 0.0, [], []
     for i, step in enumerate(plan.steps):
         field = _run_step(step, field, backend)
         if step.screen is not None:
@@ -715,9 +727,11 @@ def execute(plan: Plan, field: Field, screens=None, *, backend=None, progress=No
                                    field.grid, field.wavelength, field.curvature)
             absorbed += (before - field.power) / p_in if p_in > 0 else 0.0
         powers.append(field.power)
+        if keep_planes:
+            planes.append(field)
         if progress is not None:
             progress(i + 1, len(plan.steps))
-    return Propagation(field, plan, p_in, field.power, absorbed, tuple(powers))
+    return Propagation(field, plan, p_in, field.power, absorbed, tuple(powers), tuple(planes))
 
 
 def _run_step(step: Step, field: Field, backend) -> Field:

@@ -361,25 +361,23 @@ def zoom_fresnel(field: Field, z, out_grid: Grid) -> Field:
     returned with reference curvature 1/z, so neither the aperture's focus nor the
     output sphere is sampled. The input chirp c + 1/z must be sampled over the
     field's support (:class:`SamplingError` otherwise). Power falling outside
-    ``out_grid`` is simply not returned: compare ``power``.
+    ``out_grid`` is simply not returned: compare ``power``. This is
+    :class:`waveoptics.operators.ZoomOperator` applied once; build the operator to
+    apply the same geometry to many fields or to use its adjoint.
 
     References
     ----------
     Soummer et al., Opt. Express 15, 15935 (2007) (matrix Fourier transform);
     Goodman eq. 4-17.
     """
+    from .operators import ZoomOperator
+
     z = _check_z(z)
     if not isinstance(out_grid, Grid):
         raise ParameterError(f"out_grid must be a waveoptics.Grid, got {type(out_grid).__name__}")
-    c_in = field.curvature + 1.0 / z
-    _check_chirp(field, c_in, "zoom_fresnel")
-    lz = field.wavelength * z
-    ay = _mft_matrix(out_grid.y, field.grid.y, lz, field.data.dtype)
-    ax = _mft_matrix(out_grid.x, field.grid.x, lz, field.data.dtype)
-    src = field.data if c_in == 0 else field.data * np.exp(0.5j * field.k * c_in * field.grid.r2())
-    out = ay @ src.astype(field.data.dtype, copy=False) @ ax.T
-    out *= _plane_phase(z, field.wavelength) * field.grid.dx**2 / (1j * lz)
-    return Field._trusted(out, out_grid, field.wavelength, 1.0 / z)
+    _check_chirp(field, field.curvature + 1.0 / z, "zoom_fresnel")  # before any matrix is built
+    op = ZoomOperator(field.grid, out_grid, field.wavelength, z, field.curvature, field.data.dtype)
+    return Field._trusted(op.apply(field.data), out_grid, field.wavelength, 1.0 / z)
 
 
 def _mft_matrix(x_out: np.ndarray, x_in: np.ndarray, lz: float, dtype) -> np.ndarray:
