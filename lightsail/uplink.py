@@ -538,19 +538,18 @@ def focused_segments(*, aperture_diameter, segment_size, wavelength, z, sail_dia
     ----------
     Goodman eq. (4-17); Soummer et al., Opt. Express 15, 15935 (2007) (MFT zoom).
     """
-    from waveoptics import Grid, from_aperture, hexagonal_segmented
+    from waveoptics import from_aperture, hexagonal_segmented
     from waveoptics.apertures import circular
     from waveoptics.plan import plan_for_field
+    from waveoptics.projector import glass_radius, sail_window, source_grid
 
     D, s = positive_si(aperture_diameter, u.m, "aperture_diameter"), positive_si(segment_size, u.m, "segment_size")
     lam, zz = positive_si(wavelength, u.m, "wavelength"), positive_si(z, u.m, "z")
     ds, g = positive_si(sail_diameter, u.m, "sail_diameter"), to_si(gap, u.m, "gap")
-    reach = D / 2 + (s + g) / math.sqrt(3.0)
-    grid = Grid((int(n), int(n)), 2.0 * reach * 1.02 / int(n))
+    grid = source_grid(glass_radius(D, s), n)  # waveoptics' one focused-projector builder
     seg = hexagonal_segmented(grid, diameter=D, segment_size=s, gap=g, rings=rings)
-    window = ds * (1 + 4.0 / n_out)
-    plan = plan_for_field(from_aperture(grid, lam, seg, focus=zz), zz, window=window,
-                          window_dx=window / n_out)
+    window, window_dx = sail_window(ds, n_out)
+    plan = plan_for_field(from_aperture(grid, lam, seg, focus=zz), zz, window=window, window_dx=window_dx)
     return FocusedSegments(seg, plan, circular(plan.output_grid, ds), lam, zz)
 
 

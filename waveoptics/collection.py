@@ -28,6 +28,7 @@ from ._units import positive, si_array
 from .field import Field
 from .grid import Grid
 from .errors import ParameterError
+from .projector import RECEIVER_MARGIN, glass_radius, sail_window, source_grid
 from .reflection import SailModel, diffuse_irradiance, reflected_field
 
 __all__ = ["ReturnCollection", "airy_encircled", "sail_plane_field", "collect", "return_light"]
@@ -75,15 +76,15 @@ def sail_plane_field(z, *, wavelength, aperture_diameter, sail_diameter, n: int 
     zz = positive(z, "m", "z")
     db = positive(aperture_diameter, "m", "aperture_diameter")
     ds = positive(sail_diameter, "m", "sail_diameter")
-    reach = db / 2 + (0.0 if segment_size is None else positive(segment_size, "m", "segment_size") / math.sqrt(3))
-    grid = Grid((n, n), 2 * reach * 1.04 / n)
+    seg = None if segment_size is None else positive(segment_size, "m", "segment_size")
+    grid = source_grid(glass_radius(db, seg), n, RECEIVER_MARGIN)  # the one builder; also the receiver
     if segment_size is None:
         aperture = circular(grid, db)
     else:
         aperture = hexagonal_segmented(grid, diameter=db, segment_size=segment_size, gap=gap)
     source = from_aperture(grid, wavelength, aperture, power=power, focus=zz)
-    window = ds * (1 + 4.0 / n_sail)
-    plan = plan_for_field(source, zz, window=window, window_dx=window / n_sail)
+    window, window_dx = sail_window(ds, n_sail)
+    plan = plan_for_field(source, zz, window=window, window_dx=window_dx)
     return source, execute(plan, source).field, aperture
 
 

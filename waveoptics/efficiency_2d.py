@@ -18,6 +18,7 @@ from .closed_form import parkin_alpha, parkin_efficiency
 from .efficiency import METHOD_2D, EfficiencyResult, _Setup, _setup
 from .errors import ParameterError, SamplingError
 from .plan import _bytes as plan_bytes
+from .projector import glass_radius, sail_window
 
 __all__ = ["transfer_efficiency_2d", "plan_transfer_efficiency_2d"]
 
@@ -99,14 +100,14 @@ def _focused(setup: _Setup, src: _Source2D, z: float):
 def _grid_2d(setup: _Setup, n: int):
     """The n x n source grid: segments reach a + f/√3, and the centred grid holds
     ((n - 1)//2 + 1/2) dx on its short side."""
-    from .grid import Grid
+    from .projector import source_grid
 
-    return Grid((n, n), 1.01 * _glass_radius(setup) / ((n - 1) // 2 + 0.5))
+    return source_grid(_glass_radius(setup), n)
 
 
 def _glass_radius(setup: _Setup) -> float:
-    seg = dict(setup.two_d).get("segment_size", 0.0) if setup.aperture == "hexagonal" else 0.0
-    return setup.aperture_diameter / 2 + seg / math.sqrt(3)
+    seg = dict(setup.two_d).get("segment_size") if setup.aperture == "hexagonal" else None
+    return glass_radius(setup.aperture_diameter, seg)
 
 
 def _sail_plan(setup: _Setup, grid, z: float, n_out: int):
@@ -115,10 +116,10 @@ def _sail_plan(setup: _Setup, grid, z: float, n_out: int):
     not band-limited: a hard-edged aperture)."""
     from .plan import plan_propagation
 
-    window = setup.sail_diameter * (1 + 4.0 / n_out)
+    window, window_dx = sail_window(setup.sail_diameter, n_out)
     d1 = min(2 * (_glass_radius(setup) + (1 + math.sqrt(0.5)) * grid.dx), grid.n * grid.dx * math.sqrt(2))
     return plan_propagation(n=grid.n, dx=grid.dx, z=z, wavelength=setup.wavelength, source_diameter=d1,
-                            window=window, window_dx=window / n_out, curvature=_focus_2d(setup, z)[0],
+                            window=window, window_dx=window_dx, curvature=_focus_2d(setup, z)[0],
                             dtype="complex64", memory_budget=dict(setup.two_d).get("memory_budget", 4 * 2**30))
 
 
