@@ -36,13 +36,12 @@ from __future__ import annotations
 
 import math
 
-import astropy.constants as const
-import astropy.units as u
 import numpy as np
+from scipy import constants
 
 __all__ = ["C", "launch_rhs", "rapidity_rate", "state_from_velocity", "velocity_from_state"]
 
-C = float(const.c.to_value(u.m / u.s))
+C = float(constants.c)
 """Speed of light [m/s]."""
 
 

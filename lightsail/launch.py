@@ -39,8 +39,7 @@ import numpy as np
 
 from lightsail.eta import NumericalOptions, alpha_switch_distance, make_eta, source_label
 
-__all__ = ["LaunchRun", "LaunchResult", "launch", "run_launch", "launch_summary", "resolve_scenario",
-           "trajectory_table", "alpha_switch_crossing", "column_units", "ETA_LEVELS", "G0", "OUTPUT_PATTERNS"]
+__all__ = ["LaunchRun", "LaunchResult", "launch", "run_launch", "launch_summary", "trajectory_table", "alpha_switch_crossing", "column_units", "ETA_LEVELS", "G0", "OUTPUT_PATTERNS"]
 
 G0 = 9.80665  # standard gravity [m/s²] (CGPM 1901), for accelerations in g
 ETA_LEVELS = (0.9, 0.5, 0.1)
@@ -201,6 +200,7 @@ class LaunchResult:
         files an earlier launch left under these names but not written now are
         removed. Returns the written paths."""
         from lightsail.output import atomic_write_json, atomic_write_text, write_folder
+        from lightsail.scenario import scenario_toml
 
         writers = {}
         for i, run in enumerate(self.runs):
@@ -210,28 +210,11 @@ class LaunchResult:
         for run in self.runs:
             if hasattr(run.eta, "node_table"):
                 writers["eta_numerical.ecsv"] = lambda p, e=run.eta: e.node_table().write(p, format="ascii.ecsv")
-        writers["scenario.toml"] = lambda p: atomic_write_text(p, self.scenario.to_toml())
+        writers["scenario.toml"] = lambda p: atomic_write_text(p, scenario_toml(self.scenario))
         if plot:
             writers["launch.png"] = lambda p: self.plot(p)
         writers["summary.json"] = lambda p: atomic_write_json(p, self.summary_at(folder))
         return write_folder(folder, writers, last="summary.json", managed=OUTPUT_PATTERNS)
-
-
-def resolve_scenario(scenario=None, **overrides):
-    """A :class:`kinematics.Scenario` from None (seed Table 3, D_b = 4 km), a TOML path,
-    a mapping of keys with units, or a Scenario; ``overrides`` replace keys
-    (``laser_power="100 GW"``)."""
-    from kinematics import Scenario, default_scenario, load_scenario, scenario_from_dict
-
-    if scenario is None:
-        s = default_scenario()
-    elif isinstance(scenario, Scenario):
-        s = scenario
-    elif isinstance(scenario, dict):
-        s = scenario_from_dict(scenario)
-    else:
-        s = load_scenario(scenario)
-    return s.replace(**overrides) if overrides else s
 
 
 def launch(scenario=None, *, eta="numerical", compare=("closed-form",), numerical: NumericalOptions | None = None,
@@ -268,10 +251,11 @@ def launch(scenario=None, *, eta="numerical", compare=("closed-form",), numerica
     """
     from lightsail.eta_a import atmospheric_transmission
     from lightsail.meta import provenance
+    from lightsail.scenario import resolve_scenario, with_overrides
 
     s = resolve_scenario(scenario, **overrides)
     value, record = atmospheric_transmission(eta_a, s, ao)
-    s = s.replace(eta_a=value) if record else s
+    s = with_overrides(s, {"eta_a": value}) if record else s
     specs = [eta] + [c for c in compare if c != eta]
     sources = [(source_label(spec, numerical), make_eta(spec, s, numerical, progress=progress)) for spec in specs]
     runs = tuple(run_launch(s, e, label, dt_out=dt_out, stop_at_vf=stop_at_vf) for label, e in sources)

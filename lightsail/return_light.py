@@ -137,7 +137,7 @@ def load_launch(path) -> tuple:
     """
     from astropy.table import Table
 
-    from kinematics import load_scenario
+    from lightsail.scenario import load_scenario
 
     folder = Path(path)
     if not folder.is_dir():

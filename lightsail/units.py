@@ -1,71 +1,133 @@
-"""The one unit parser of the application: CLI options, TOML-like strings and Python
-arguments become SI floats here, at the edge (the physics packages take SI floats).
+"""The one unit parser of the application: CLI options, scenario files (TOML) and
+Python arguments become SI floats here, at the edge (the physics packages take SI
+floats and never parse text).
 
-Accepted: a plain number (SI, as today), a string with units (``"4km"``,
-``"1060 nm"``) or an astropy ``Quantity``. Bad values raise :class:`UnitError`
-(a ``ValueError``: bad input, exit code 2); the argparse types raise
-``argparse.ArgumentTypeError`` so argparse prints its one-line usage error.
+Rules
+-----
+* Text (a CLI option, a ``--set`` value, a TOML string) must carry its unit when the
+  quantity has one: ``--wavelength 1060`` is refused with "--wavelength needs a unit,
+  e.g. 1060nm". Dimensionless values (fractions, ratios, counts) stay plain numbers.
+* A plain Python number is SI (``lightsail.launch(laser_power=1e11)``), except where
+  the caller asks for ``require_unit`` (a number read from a TOML file: ``wavelength =
+  1064`` is refused the same way).
+* Angles are ordinary quantities: ``30deg``, ``0.5rad``, ``17urad`` in every command
+  (:func:`angle`).
+* An astropy ``Quantity`` is converted to the unit asked for (dimension checked).
+
+Bad values raise :class:`UnitError` (a ``ValueError``: bad input, exit code 2); the
+argparse types raise ``argparse.ArgumentTypeError`` so argparse prints its one-line
+usage error.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+from types import MappingProxyType
 
 import astropy.units as u
 
 from lightsail.errors import UnitError
 
-__all__ = ["to_si", "positive_si", "quantity", "positive_quantity", "positive_int", "key_values", "si_or_text",
-           "duration"]
+__all__ = ["to_si", "positive_si", "needs_unit", "unit_example", "quantity", "positive_quantity", "angle",
+           "positive_int", "key_values", "si_or_text", "duration"]
+
+_EXAMPLES = MappingProxyType({
+    "wavelength": "1060nm", "distance": "4e9m", "zenith": "30deg", "aperture_diameter": "4km",
+    "source_diameter": "4km", "sail_diameter": "2m", "inner_diameter": "1km", "segment_size": "10cm",
+    "dx": "1cm", "window": "2m", "window_dx": "1cm", "focus": "1.9e8m", "w0": "1cm", "r0": "190e6m",
+    "outer_scale": "100m", "inner_scale": "1mm", "gap": "1cm", "laser_power": "35GW", "power": "1W",
+    "mass": "1g", "t_end": "600s", "dt_out": "1s", "dt": "1e-6s", "v0": "6km/s", "v_f": "60000km/s",
+    "sail_temperature": "100K", "separation": "1nm", "subaperture": "10cm", "latitude": "32deg",
+    "launch_angle": "90deg", "piston_noise": "20nm", "tilt_noise": "1urad", "piston_rms": "20nm",
+    "tilt_rms": "1urad", "ground_wind": "5m/s", "v_rms": "21m/s", "a": "1.7e-14m(-2/3)",
+    "filter_bandwidth": "1nm", "figure_rms": "10nm", "figure_correlation": "1mm", "diffuse_width": "1mrad",
+    "height": "5km", "cn2_dh": "1e-13m(1/3)", "wind": "20m/s", "direction": "90deg",
+})
+"""Example values for the unit hints, by parameter name (``--sail-diameter`` -> ``sail_diameter``)."""
+
+_UNIT_EXAMPLES = MappingProxyType({
+    "m": "2m", "rad": "30deg", "deg": "30deg", "s": "1s", "W": "1W", "kg": "1g", "m / s": "20m/s",
+    "K": "100K", "1 / m": "100/m", "m(1/3)": "1e-13m(1/3)", "1 / m(2/3)": "1.7e-14m(-2/3)",
+})
+"""Fallback example values by SI unit."""
 
 
-def to_si(value, unit, name: str) -> float:
-    """``value`` (number = SI, string with units, or Quantity) in ``unit`` as a finite float.
+def needs_unit(unit) -> bool:
+    """True unless ``unit`` is dimensionless (a text value of it must then carry a unit)."""
+    return u.Unit(unit) != u.dimensionless_unscaled
+
+
+def unit_example(name: str, unit) -> str:
+    """An example value with its unit for parameter ``name`` (``"1060nm"`` for a wavelength)."""
+    key = name.split()[-1].lstrip("-").replace("-", "_").lower() if name.strip() else ""
+    unit = u.Unit(unit)
+    return _EXAMPLES.get(key) or _UNIT_EXAMPLES.get(unit.to_string()) or f"1 {unit}"
+
+
+def _needs_unit_error(name: str, unit, value) -> UnitError:
+    return UnitError(f"{name} needs a unit, e.g. {unit_example(name, unit)} (got {value!r})")
+
+
+def to_si(value, unit, name: str, *, require_unit: bool = False) -> float:
+    """``value`` (a number = SI, text with its unit, or a Quantity) in ``unit`` as a finite float.
 
     Parameters
     ----------
     value : float, str or astropy.units.Quantity
-        The value as given.
+        The value as given. Text must carry its unit when ``unit`` is not dimensionless.
     unit : str or astropy.units.Unit
         The SI unit wanted (e.g. ``"m"``); ``""`` for dimensionless.
     name : str
         Parameter name for the error message (e.g. ``"--wavelength"``).
+    require_unit : bool
+        Refuse plain numbers too (a value read from a file, where a bare ``1064`` for a
+        wavelength is a mistake, not metres).
 
     Raises
     ------
     UnitError
-        Unreadable, of the wrong dimension, or not finite.
+        Unreadable, without its unit, of the wrong dimension, or not finite.
     """
     unit = u.Unit(unit)
+    if isinstance(value, bool):
+        raise UnitError(f"{name}: a boolean is not a value in {unit}, got {value!r}")
+    if require_unit and not isinstance(value, (str, u.Quantity)) and needs_unit(unit):
+        raise _needs_unit_error(name, unit, value)
     try:
-        value = float(value) if not isinstance(value, (str, u.Quantity)) else _from_text_or_quantity(value, unit)
+        out = _from_text(value, unit, name) if isinstance(value, str) else (
+            float(value.to_value(unit)) if isinstance(value, u.Quantity) else float(value))
     except (TypeError, ValueError, u.UnitsError) as e:
-        raise UnitError(f"{name}: cannot read {value!r} as a {unit.physical_type} (e.g. '2 {unit}')") from e
-    if not math.isfinite(value):
+        if isinstance(e, UnitError):
+            raise
+        raise UnitError(f"{name}: cannot read {value!r} as a {unit.physical_type} "
+                        f"(e.g. {unit_example(name, unit)})") from e
+    if not math.isfinite(out):
         raise UnitError(f"{name} must be finite, got {value!r}")
-    return value
+    return out
 
 
-def _from_text_or_quantity(value, unit) -> float:
-    if isinstance(value, str):
-        try:
-            return float(value)
-        except ValueError:
-            value = u.Quantity(value)
-    return float(value.to_value(unit))
+def _from_text(text: str, unit, name: str) -> float:
+    try:
+        number = float(text)
+    except ValueError:
+        return float(u.Quantity(text).to_value(unit))
+    if needs_unit(unit):
+        raise _needs_unit_error(name, unit, text)
+    return number
 
 
-def positive_si(value, unit, name: str) -> float:
+def positive_si(value, unit, name: str, *, require_unit: bool = False) -> float:
     """Like :func:`to_si`, and the value must be > 0."""
-    out = to_si(value, unit, name)
+    out = to_si(value, unit, name, require_unit=require_unit)
     if not out > 0:
         raise UnitError(f"{name} must be > 0, got {value!r}")
     return out
 
 
 def quantity(unit, name: str):
-    """argparse type: a number (SI) or a string with units ("4km", "1060 nm") -> SI float."""
+    """argparse type: text with its unit ("4km", "1060 nm"; a plain number only when
+    ``unit`` is dimensionless) -> SI float."""
     def parse(text: str) -> float:
         try:
             return to_si(text, unit, name)
@@ -86,6 +148,12 @@ def positive_quantity(unit, name: str):
     return parse
 
 
+def angle(name: str, unit="rad"):
+    """argparse type: an angle with its unit ("30deg", "0.5rad", "17urad") -> a float in
+    ``unit`` (radians unless the command records degrees); a bare number is refused."""
+    return quantity(unit, name)
+
+
 def positive_int(name: str):
     """argparse type: an integer >= 2 (grid sides, layer counts)."""
     def parse(text: str) -> int:
@@ -99,15 +167,22 @@ def positive_int(name: str):
     return parse
 
 
-def key_values(items, option: str) -> dict:
-    """``KEY=VALUE`` strings as a dict; numbers and lengths/angles ("100 m", "1 urad")
-    become SI floats (:func:`si_or_text`), anything else stays a string."""
+def key_values(items, option: str, units=None) -> dict:
+    """``KEY=VALUE`` strings as a dict.
+
+    Keys listed in ``units`` (key -> SI unit) are read by :func:`to_si` (so a bare number
+    for a length is refused with the unit hint); for any other key numbers and
+    lengths/angles ("100 m", "1 urad") become SI floats (:func:`si_or_text`) and
+    anything else stays a string.
+    """
+    units = units or {}
     out = {}
     for item in items:
         key, sep, value = item.partition("=")
-        if not sep or not key.strip():
+        key, value = key.strip(), value.strip().strip("'\"")
+        if not sep or not key:
             raise UnitError(f"{option} needs KEY=VALUE, got {item!r}; e.g. {option} segment_size=\"100 m\"")
-        out[key.strip()] = si_or_text(value.strip().strip("'\""))
+        out[key] = to_si(value, units[key], f"{option} {key}") if key in units else si_or_text(value)
     return out
 
 
@@ -128,11 +203,5 @@ def si_or_text(value: str):
 
 
 def duration(text, name: str = "--dt-out") -> float:
-    """A time > 0 [s] from a string with units ("1 s") or a number [s]."""
-    try:
-        value = float(u.Quantity(text).to_value(u.s))
-    except (TypeError, ValueError) as e:
-        raise UnitError(f"{name}: cannot read {text!r} as a time ({e}); e.g. {name} \"1 s\"") from e
-    if not (math.isfinite(value) and value > 0):
-        raise UnitError(f"{name} must be a time > 0, got {text!r}")
-    return value
+    """A time > 0 [s] from text with its unit ("1 s"; a bare number is refused) or a number [s]."""
+    return positive_si(text, u.s, name)

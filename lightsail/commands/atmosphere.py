@@ -8,26 +8,14 @@
 import argparse
 import math
 
-import astropy.units as u
 import numpy as np
 
 from lightsail.errors import InputError
 from lightsail.output import atomic_path, dumps_json
-from lightsail.units import positive_int, quantity
+from lightsail.units import angle, positive_int, quantity
 
 NAME = "atmosphere"
 HELP = "turbulence profile parameters (r0, θ0, τ0, Greenwood, Rytov) and phase-screen cubes"
-
-
-def _angle_deg(text: str) -> float:
-    """argparse type: an angle; plain numbers are degrees ("30" = "30deg") -> radians."""
-    try:
-        return math.radians(float(text))
-    except ValueError:
-        try:
-            return u.Quantity(text).to_value(u.rad)
-        except (TypeError, ValueError) as e:
-            raise argparse.ArgumentTypeError(f"cannot read {text!r} as an angle (e.g. '30deg')") from e
 
 
 def _length_or_inf(name: str):
@@ -39,14 +27,14 @@ def _length_or_inf(name: str):
 
 
 def _layer(text: str) -> tuple:
-    """--layer "HEIGHT,CN2DH,WIND[,DIRECTION]" e.g. "5km,1e-13,20,90deg"."""
+    """--layer "HEIGHT,CN2DH,WIND[,DIRECTION]" with units, e.g. "5km,1e-13m(1/3),20m/s,90deg"."""
     parts = [p.strip() for p in text.split(",")]
     if len(parts) not in (3, 4):
         raise argparse.ArgumentTypeError(f"--layer wants HEIGHT,CN2DH,WIND[,DIRECTION], got {text!r}")
     h = quantity("m", "layer height")(parts[0])
     c = quantity("m(1/3)", "layer cn2_dh")(parts[1])
     v = quantity("m/s", "layer wind")(parts[2])
-    d = _angle_deg(parts[3]) if len(parts) == 4 else 0.0
+    d = angle("layer direction")(parts[3]) if len(parts) == 4 else 0.0
     return h, c, v, d
 
 
@@ -56,16 +44,16 @@ def add_arguments(p) -> None:
     pr.add_argument("--model", choices=["hv57", "hufnagel-valley", "layered"], default="hv57",
                     help="hv57 (default), hufnagel-valley with --A/--v-rms, or layered (--layer ...)")
     pr.add_argument("--wavelength", type=quantity("m", "--wavelength"), default=1.064e-6, help="e.g. 1064nm")
-    pr.add_argument("--zenith", type=_angle_deg, default=0.0,
-                    help="zenith angle; plain numbers are degrees (e.g. 30 or 30deg)")
+    pr.add_argument("--zenith", type=angle("--zenith"), default=0.0,
+                    help="zenith angle with its unit, e.g. 30deg or 0.5rad (default 0deg)")
     pr.add_argument("--A", type=quantity("m(-2/3)", "--A"), default=1.7e-14,
-                    help="Hufnagel-Valley ground term [m^-2/3] (default 1.7e-14)")
+                    help="Hufnagel-Valley ground term with its unit (default 1.7e-14m(-2/3))")
     pr.add_argument("--v-rms", type=quantity("m/s", "--v-rms"), default=21.0,
-                    help="Hufnagel-Valley rms upper wind [m/s] (default 21)")
+                    help="Hufnagel-Valley rms upper wind (default 21m/s)")
     pr.add_argument("--ground-wind", type=quantity("m/s", "--ground-wind"), default=5.0,
-                    help="Bufton ground wind speed [m/s] (default 5)")
+                    help="Bufton ground wind speed (default 5m/s)")
     pr.add_argument("--layer", type=_layer, action="append", default=[],
-                    help='for --model layered: "HEIGHT,CN2DH,WIND[,DIRECTION]" (repeat), e.g. "5km,1e-13,20"')
+                    help='for --model layered: "HEIGHT,CN2DH,WIND[,DIRECTION]" (repeat), e.g. "5km,1e-13m(1/3),20m/s"')
     pr.add_argument("--equivalent-layers", type=positive_int("--equivalent-layers"), default=5,
                     help="number of equivalent layers to list (keeps r0, θ0, τ0 exactly; default 5)")
     pr.add_argument("--layer-split", choices=["cn2", "height"], default="cn2",

@@ -11,9 +11,10 @@ from __future__ import annotations
 import math
 import sys
 from pathlib import Path
+from types import MappingProxyType
 
 from lightsail.errors import InputError
-from lightsail.units import positive_quantity, quantity
+from lightsail.units import angle, positive_quantity, quantity
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
 
@@ -21,6 +22,8 @@ NAME = "launch"
 HELP = ("Integrate the relativistic light-sail launch (seed eqs. 7-12) with η from wave optics, "
         "Parkin's closed form or a constant; writes time series, summary.json and a Fig.-3 panel.")
 DEFAULT_OUT = "launch-out"
+APERTURE_OPTION_UNITS = MappingProxyType({"inner_diameter": "m", "segment_size": "m", "gap": "m"})
+"""--aperture-option keys with a dimension: their values need a unit ("100 m")."""
 
 
 def add_arguments(parser) -> None:
@@ -54,16 +57,16 @@ def add_arguments(parser) -> None:
                              "--tilt-noise, --outer-scale)")
     parser.add_argument("--segment-size", default=0.1, type=positive_quantity("m", "--segment-size"),
                         metavar="LENGTH", help="flat-to-flat segment width for --eta-a atmosphere (default: 10cm)")
-    parser.add_argument("--zenith", default=0.0, type=quantity("rad", "--zenith"), metavar="ANGLE",
-                        help="zenith angle for --eta-a atmosphere, e.g. 30deg (default: 0)")
+    parser.add_argument("--zenith", default=0.0, type=angle("--zenith"), metavar="ANGLE",
+                        help="zenith angle for --eta-a atmosphere, with its unit: 30deg, 0.5rad (default: 0)")
     parser.add_argument("--piston-noise", default=0.0, type=quantity("m", "--piston-noise"), metavar="LENGTH",
                         help="residual piston OPD rms per segment after AO for --eta-a atmosphere, e.g. 20nm")
-    parser.add_argument("--tilt-noise", default=0.0, type=quantity("rad", "--tilt-noise"), metavar="ANGLE",
+    parser.add_argument("--tilt-noise", default=0.0, type=angle("--tilt-noise"), metavar="ANGLE",
                         help="residual tip/tilt rms per axis per segment after AO for --eta-a atmosphere")
     parser.add_argument("--outer-scale", default=math.inf, type=positive_quantity("m", "--outer-scale"),
                         metavar="LENGTH", help="outer scale L0 for --eta-a atmosphere (default: Kolmogorov)")
-    parser.add_argument("--t-end", default=None, metavar="TIME", help="launch duration (default: the scenario's, 600 s)")
-    parser.add_argument("--dt-out", default="1 s", metavar="TIME", help="output interval (default: 1 s)")
+    parser.add_argument("--t-end", default=None, metavar="TIME", help="launch duration with its unit, e.g. 600s (default: the scenario's)")
+    parser.add_argument("--dt-out", default="1 s", metavar="TIME", help="output interval with its unit (default: 1s)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help='override a scenario key, e.g. --set laser_power="100 GW" (repeatable)')
     parser.add_argument("--no-stop-at-vf", action="store_true",
@@ -74,16 +77,30 @@ def add_arguments(parser) -> None:
 
 
 def _overrides(args) -> dict:
-    """Scenario overrides from ``--set KEY=VALUE`` and ``--t-end``."""
+    """Scenario overrides from ``--set KEY=VALUE`` and ``--t-end``; a dimensional value
+    needs its unit ("--set sail_diameter needs a unit, e.g. 2m")."""
+    from kinematics import FIELDS
+    from lightsail.units import to_si
+
     changes = {}
     for item in args.set:
         key, sep, value = item.partition("=")
+        key, value = key.strip(), value.strip().strip("'\"")
         if not sep:
             raise InputError(f"--set needs KEY=VALUE, got {item!r}; e.g. --set laser_power=\"100 GW\"")
-        changes[key.strip()] = value.strip().strip("'\"")
+        changes[key] = to_si(value, FIELDS[key][0], f"--set {key}") if key in FIELDS else value
     if args.t_end is not None:
-        changes["t_end"] = args.t_end
+        changes["t_end"] = to_si(args.t_end, "s", "--t-end")
     return changes
+
+
+def _eta_a(args, overrides: dict):
+    """The η_a source: ``--eta-a``, or ``--set eta_a=X`` (taken out of the overrides)."""
+    if "eta_a" not in overrides:
+        return args.eta_a
+    if args.eta_a != "scenario":
+        raise InputError("give η_a once: --eta-a or --set eta_a, not both")
+    return overrides.pop("eta_a")
 
 
 def _numerical(args):
@@ -92,7 +109,8 @@ def _numerical(args):
 
     return NumericalOptions(beam=args.beam, truncation=args.truncation, focus=args.focus,
                             eta_points=args.eta_points, aperture=args.aperture,
-                            aperture_options=key_values(args.aperture_option, "--aperture-option"),
+                            aperture_options=key_values(args.aperture_option, "--aperture-option",
+                                                         APERTURE_OPTION_UNITS),
                             tolerance=args.eta_tolerance)
 
 
@@ -133,9 +151,10 @@ def run(args) -> int:
     if out_dir.exists() and not out_dir.is_dir():
         raise InputError(f"--out {out_dir} exists and is not a folder; give a folder name")
     eta = "numerical" if args.eta is None else args.eta
+    overrides = _overrides(args)
     result = launch(args.scenario, eta=eta, compare=("closed-form",), numerical=_numerical(args),
-                    eta_a=args.eta_a, ao=_ao(args), dt_out=dt_out, stop_at_vf=not args.no_stop_at_vf,
-                    progress=None if args.quiet else bar("launch: numerical η table"), **_overrides(args))
+                    eta_a=_eta_a(args, overrides), ao=_ao(args), dt_out=dt_out, stop_at_vf=not args.no_stop_at_vf,
+                    progress=None if args.quiet else bar("launch: numerical η table"), **overrides)
     record = result.summary["eta_a_source"]
     if record["source"] != "scenario":
         _log(args, f"η_a = {record['eta_a']:.4g} ({record['source']})")

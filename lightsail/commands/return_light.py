@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import sys
 
-from lightsail.units import positive_quantity, quantity
+from lightsail.units import angle, positive_quantity, quantity
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
 
@@ -49,16 +49,18 @@ def add_arguments(parser) -> None:
                         help="fraction of the laser power scattered into the sensor at λ0 (default 1e-6, placeholder)")
     parser.add_argument("--diffuse-fraction", type=float, default=0.0, help="fraction of R scattered diffusely")
     parser.add_argument("--diffuse", default="lambertian", choices=("lambertian", "gaussian"))
-    parser.add_argument("--diffuse-width", type=quantity("rad", "--diffuse-width"), default=0.0,
+    parser.add_argument("--diffuse-width", type=angle("--diffuse-width"), default=0.0,
                         help="rms angle of a gaussian diffuse lobe")
     parser.add_argument("--figure-rms", type=quantity("m", "--figure-rms"), default=0.0, help="sail surface rms")
     parser.add_argument("--figure-correlation", type=quantity("m", "--figure-correlation"), default=0.0,
                         help="correlation length of the sail figure error")
     parser.add_argument("--seed", type=int, default=20260606, help="seed of the figure-error draws")
-    parser.add_argument("--latitude", type=float, default=32.0, help="projector latitude [deg] (default 32)")
-    parser.add_argument("--launch-angle", type=float, default=90.0,
-                        help="angle between line of sight and Earth's rotation velocity [deg] (default 90)")
-    parser.add_argument("--zenith", type=float, default=0.0, help="zenith angle [deg] for θ0 (default 0)")
+    parser.add_argument("--latitude", type=angle("--latitude", "deg"), default=32.0, metavar="ANGLE",
+                        help="projector latitude, with its unit (default 32deg)")
+    parser.add_argument("--launch-angle", type=angle("--launch-angle", "deg"), default=90.0, metavar="ANGLE",
+                        help="angle between line of sight and Earth's rotation velocity (default 90deg)")
+    parser.add_argument("--zenith", type=angle("--zenith", "deg"), default=0.0, metavar="ANGLE",
+                        help="zenith angle for θ0, with its unit: 30deg, 0.5rad (default 0deg)")
     parser.add_argument("--no-plot", action="store_true", help="do not write return_light.png")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")

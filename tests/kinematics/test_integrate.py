@@ -13,10 +13,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq
 
-from kinematics import (C, IntegrationError, constant_eta_distance, constant_eta_rapidity,
-                        constant_eta_time, default_scenario, integrate_fixed_step, integrate_launch)
+from kinematics import (C, IntegrationError, Scenario, constant_eta_distance, constant_eta_rapidity,
+                        constant_eta_time, integrate_fixed_step, integrate_launch)
 
-TABLE3 = default_scenario()
+# The seed's Table 3 with D_b = 4 km, in SI (lightsail/scenarios/table3.toml reads to these,
+# tests/lightsail/test_scenario.py).
+TABLE3 = Scenario(name="Seed Table 3", r0=190e6, v0=6e3, v_f=60e6, t_end=600.0, dt=1e-6, laser_power=35e9,
+                  eta_a=1.0, aperture_diameter=4000.0, wavelength=1060e-9, sail_diameter=2.0, mass=1e-3,
+                  reflectivity=0.999, absorptivity=0.001, sail_temperature=100.0)
 
 
 def constant(value):
@@ -54,7 +58,7 @@ def test_closed_form_inverse_round_trips():
 
 def test_beta_stays_below_one_at_huge_power():
     """β = tanh φ < 1 even at P_l = 1e24 W (γ → 2e4, 1 − β ≈ 1e-9); still on the closed form."""
-    s = TABLE3.replace(laser_power="1e24 W", v_f=C * (1 - 1e-15))
+    s = TABLE3.replace(laser_power=1e24, v_f=C * (1 - 1e-15))
     tr = integrate_launch(s, constant(1.0), stop_at_vf=False, rtol=1e-12)
     assert np.all(tr.beta < 1.0) and np.all(np.isfinite(tr.gamma)) and tr.beta[-1] > 1 - 1e-8
     assert np.all(tr.v < C)
@@ -65,7 +69,7 @@ def test_beta_stays_below_one_at_huge_power():
 
 def test_fixed_step_stays_below_c_or_raises_at_huge_power():
     """The seed's scheme with a step too large for the power raises instead of returning β >= 1."""
-    s = TABLE3.replace(laser_power="1e24 W", v_f=C * (1 - 1e-15))
+    s = TABLE3.replace(laser_power=1e24, v_f=C * (1 - 1e-15))
     with pytest.raises(IntegrationError, match="dt"):
         integrate_fixed_step(s, constant(1.0), dt=1.0, t_end=10.0, stop_at_vf=False)
 
@@ -74,7 +78,7 @@ def test_newtonian_limit_for_small_beta():
     """From rest, dβ/dt = k(1 - 2β + O(β²)) gives v/(a_s t) = 1 - kt + O((kt)²) and
     (z - z0)/(a_s t²/2) = 1 - (2/3)kt + O((kt)²); kt = 7.8e-4 at t = 1 s, so the
     residual is bounded by 3 (kt)² ≈ 2e-6 (two-sided, and far below kt itself)."""
-    s = TABLE3.replace(v0=0.0, t_end="1 s")
+    s = TABLE3.replace(v0=0.0, t_end=1.0)
     tr = integrate_launch(s, constant(1.0), dt_out=0.1, rtol=1e-13)
     t, a_s = tr.t[1:], s.accel_scale
     kt = a_s * t / C

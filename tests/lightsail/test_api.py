@@ -57,7 +57,7 @@ def test_launch_write_matches_the_summary_and_plot_returns_a_figure(short_launch
 
 
 def test_launch_overrides_and_scenario_forms_agree():
-    from kinematics import default_scenario
+    from lightsail.scenario import default_scenario
 
     a = lightsail.launch(eta=0.8, compare=(), laser_power="100 GW", t_end="20 s")
     b = lightsail.launch(default_scenario().replace(laser_power=1e11, t_end=20.0), eta="constant:0.8", compare=())

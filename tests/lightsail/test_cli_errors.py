@@ -11,6 +11,8 @@ Note: for argparse errors (unknown subcommand) argparse prints its usage line
 before the one ``error:`` line; the test asserts exactly one error line.
 """
 
+import argparse
+import math
 import subprocess
 import sys
 
@@ -168,3 +170,58 @@ def _first_option_per_command() -> list:
 def test_bad_unit_string_from_the_shell_has_no_traceback(command, option, unit, by_argparse, tmp_path):
     """As a user sees it: a separate ``python -m lightsail.cli`` process."""
     _assert_bad_input(_lightsail([*command, option, "12 bananas"], tmp_path), *((option,) if by_argparse else ()))
+
+
+def _dimensional(unit) -> bool:
+    import astropy.units as u
+
+    return unit != u.dimensionless_unscaled
+
+
+@pytest.mark.parametrize("command,option,unit,by_argparse",
+                         [p for p in _UNIT_OPTIONS if _dimensional(p.values[2]) and p.values[3]])
+def test_bare_number_for_a_dimensional_option_is_refused_with_the_unit_hint(command, option, unit, by_argparse,
+                                                                           tmp_path, capsys, monkeypatch):
+    """Issue 11: every dimensional CLI value carries its unit; a bare number used to be
+    read as SI (`--wavelength 1060` computed at 1060 m) and is now bad input. (Options
+    read in run(): launch --t-end/--dt-out/--set in test_launch_cli.py.)"""
+    monkeypatch.chdir(tmp_path)
+    _assert_bad_input(_in_process([*command, option, "5"], capsys), f"{option} needs a unit, e.g. ")
+
+
+def test_wavelength_without_unit_names_the_example_of_the_issue(tmp_path):
+    out = _lightsail(["efficiency", "--aperture-diameter", "4km", "--sail-diameter", "2m", "--wavelength", "1060",
+                      "--distance", "4e9m"], tmp_path)
+    _assert_bad_input(out, "--wavelength needs a unit, e.g. 1060nm")
+
+
+def _angle_options() -> list:
+    """(command path, option, its unit) for every option whose converter takes an angle."""
+    found = []
+    for path, sub in _subparsers().items():
+        for action in sub._actions:
+            if action.option_strings and callable(action.type) and _converts(action.type, "1 deg"):
+                found.append((path, action.option_strings[-1], action.type))
+    return found
+
+
+def test_the_zenith_of_every_command_is_an_angle_option():
+    names = {(" ".join(path), option) for path, option, _ in _angle_options()}
+    assert {("launch", "--zenith"), ("atmosphere profile", "--zenith"), ("return-light", "--zenith"),
+            ("return-light", "--latitude"), ("return-light", "--launch-angle")} <= names
+
+
+@pytest.mark.parametrize("path,option,convert", _angle_options(),
+                         ids=[" ".join(p) + " " + o for p, o, _ in _angle_options()])
+def test_every_angle_option_takes_deg_rad_and_urad_and_refuses_a_bare_number(path, option, convert):
+    """`30deg`, `0.5rad`, `17urad` the same way in every command; a bare `30` is refused."""
+    def first(text):  # options taking pairs ("1deg,2deg") convert each element alike
+        out = convert(text)
+        return out[0] if isinstance(out, tuple) else out
+
+    deg = first("1 deg")  # the option's own unit: 1 deg in radians (or 1 in degrees)
+    assert first("30deg") == pytest.approx(30 * deg, rel=1e-14)
+    assert first("0.5rad") == pytest.approx(0.5 * deg * 180 / math.pi, rel=1e-14)
+    assert first("17urad") == pytest.approx(17e-6 * deg * 180 / math.pi, rel=1e-14)
+    with pytest.raises(argparse.ArgumentTypeError, match=f"{option} needs a unit, e.g. "):
+        convert("30")

@@ -39,11 +39,17 @@ def test_unreadable_toml_is_bad_input_naming_the_file(capsys, tmp_path):
 @pytest.mark.parametrize("argv, needle", [
     (["--eta", "bogus"], "--eta"),
     (["--eta", "constant:2"], "constant"),
-    (["--t-end", "12 bananas"], "t_end"),
-    (["--t-end", "3 kg"], "t_end"),
+    (["--t-end", "12 bananas"], "--t-end"),
+    (["--t-end", "3 kg"], "--t-end"),
     (["--dt-out", "3 m"], "--dt-out"),
     (["--set", "laser_power"], "KEY=VALUE"),
     (["--set", "nonesuch=3"], "nonesuch"),
+    (["--set", "sail_diameter=5"], "--set sail_diameter needs a unit, e.g. 2m"),
+    (["--set", "wavelength=1064"], "--set wavelength needs a unit, e.g. 1060nm"),
+    (["--t-end", "20"], "--t-end needs a unit, e.g. 600s"),
+    (["--dt-out", "1"], "--dt-out needs a unit, e.g. 1s"),
+    (["--aperture-option", "segment_size=100"], "--aperture-option segment_size needs a unit, e.g. 10cm"),
+    (["--set", "eta_a=0.5", "--eta-a", "0.7"], "η_a once"),
 ])
 def test_bad_options_are_one_error_line(capsys, tmp_path, argv, needle):
     _bad(capsys, [*argv, "--out", str(tmp_path / "o")], needle)
@@ -121,3 +127,22 @@ def test_numerical_eta_run_overlays_closed_form_and_records_nodes(tmp_path):
     assert len(nodes) == summary["eta_source"]["n_nodes"] and nodes["z"][0] == pytest.approx(190e6)
     # the table covers the whole launch: its last node lies beyond the final distance
     assert nodes["z"][-1] >= summary["distance_end_m"]
+
+
+@pytest.mark.parametrize("line", ["wavelength = 1064", 'sail_diameter = "5"'])
+def test_scenario_file_without_units_is_refused_like_set(capsys, tmp_path, line):
+    """A TOML `wavelength = 1064` used to launch at λ = 1064 m (β = 0); now exit 2 with
+    the same hint as `--set`."""
+    path = tmp_path / "bare.toml"
+    path.write_text(line + "\n")
+    key = line.split()[0]
+    _bad(capsys, [str(path), "--out", str(tmp_path / "o")], f"bare.toml: {key} needs a unit, e.g. ")
+
+
+def test_set_eta_a_is_the_eta_a_source_and_dimensionless_keys_stay_plain(capsys, tmp_path):
+    out = tmp_path / "o"
+    assert main(["launch", "--eta", "closed-form", "--set", "eta_a=0.5", "--set", "reflectivity=0.99",
+                 "--t-end", "5s", "--out", str(out), "--quiet", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["scenario"]["eta_a"]["value"] == 0.5 and summary["eta_a_source"]["source"] == "constant"
+    assert summary["scenario"]["reflectivity"]["value"] == 0.99

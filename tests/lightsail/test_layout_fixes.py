@@ -11,9 +11,10 @@ import pytest
 from scipy.optimize import brentq
 
 import lightsail
-from kinematics import default_scenario, integrate_launch
+from kinematics import integrate_launch
 from lightsail.eta import ConstantEta, ParkinEta, TableEta, alpha_switch_distance, numerical_eta, reach_distance
 from lightsail.launch import alpha_switch_crossing, run_launch
+from lightsail.scenario import default_scenario
 from waveoptics.closed_form import PARKIN_ALPHA_SWITCH, parkin_alpha
 
 

@@ -34,7 +34,8 @@ def _default_launch_seconds() -> float:
 
 def run(quick: bool) -> list:
     """Rows: name, seconds, ratios and accuracy numbers."""
-    from kinematics import default_scenario, integrate_fixed_step, integrate_launch
+    from kinematics import integrate_fixed_step, integrate_launch
+    from lightsail.scenario import default_scenario
     from lightsail.eta import ConstantEta, ParkinEta, alpha_switch_distance
 
     s = default_scenario()

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from validation.framework import CaseResult, Figure, check_bound, check_close
+from validation.framework import CaseResult, Figure, check_bound, check_close, regression_note
 
 __all__ = ["AREA", "TITLE", "run"]
 
@@ -29,8 +29,9 @@ _SEED = "seed paper §1 ('after the first 30 seconds of launch the drive light r
 
 
 def _launch():
-    from kinematics import default_scenario, integrate_launch
+    from kinematics import integrate_launch
     from lightsail.eta import ParkinEta
+    from lightsail.scenario import default_scenario
 
     s = default_scenario()
     eta = ParkinEta(s.wavelength, s.sail_diameter, s.aperture_diameter)
@@ -52,16 +53,31 @@ def _doppler_checks(s, tr) -> list:
     budget = rad.sail_frame_budget(1e9, s.wavelength, beta, reflectivity=s.reflectivity,
                                    absorptivity=s.absorptivity)
     closure = (budget.reflected_rate + budget.absorbed_rate + budget.transmitted_rate) / budget.incident_rate - 1
+    # Lab-frame energy of a perfect mirror: intercepted power P_b(1 − β) minus the reflected
+    # power leaving it (arrival power × (1 + β), the emission-time spacing) is the work rate
+    # F v, with the force of seed eq. 10, F = 2 P'_s/c, P'_s = P_b (1 − β)/(1 + β) (eq. 9):
+    # momentum against energy, apart from radiometry's photon counting.
+    p_b = 1e9
+    leaving = rad.return_power(p_b, beta, reflectivity=1.0) * (1 + beta)
+    work = 2 * p_b * (1 - beta) / (1 + beta) / 299792458.0 * beta * 299792458.0
     return [
         check_close(f"λ_r at the end of the launch (β = {beta:.4f})", rad.return_wavelength(s.wavelength, beta),
                     lam_r, 1e-12, kind="rel", unit="m",
                     source="astropy.units.doppler_relativistic composed: sail reception, then re-emission",
                     why="same closed form evaluated two ways: rounding only"),
-        check_close("photon bookkeeping: rate × hc/λ_r / P_return − 1", rate * 6.62607015e-34 * 299792458.0
-                    / rad.return_wavelength(s.wavelength, beta) / power - 1, 0.0, 1e-13,
-                    source="module derivation (waveoptics.radiometry notes)", why="rounding only"),
-        check_close("sail frame: (reflected + absorbed + transmitted)/incident photons − 1", closure, 0.0, 1e-14,
-                    source="photon number conservation in the sail frame, R + A + T = 1", why="rounding only"),
+        check_close(f"perfect mirror at β = {beta:.4f}: intercepted − reflected lab power vs the work rate F v",
+                    p_b * (1 - beta) - leaving, work, 1e-12, kind="rel", unit="W",
+                    source="energy conservation in the lab frame with the radiation force of seed eq. 10, "
+                           "F = 2 P_b (1 − β)/((1 + β) c) (Einstein 1905 §8)",
+                    why="closed forms on both sides: rounding of a difference of two ~1e9 W terms, ~1e-15"),
+        regression_note("photon bookkeeping: rate × hc/λ_r / P_return − 1", rate * 6.62607015e-34 * 299792458.0
+                        / rad.return_wavelength(s.wavelength, beta) / power - 1, reference=0.0,
+                        source="waveoptics.radiometry: the rate is defined as P_return λ_r/(hc)",
+                        why="an identity of the implementation; the return power itself is checked against "
+                            "the lab energy balance above"),
+        regression_note("sail frame: (reflected + absorbed + transmitted)/incident photons − 1", closure,
+                        reference=0.0, source="sail_frame_budget splits the incident rate by R, A, T = 1 − R − A",
+                        why="R + A + T = 1 by construction of T"),
     ]
 
 

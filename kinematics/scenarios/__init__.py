@@ -1,3 +1,0 @@
-"""Built-in launch scenarios (TOML files read by :func:`kinematics.scenario.load_scenario`)."""
-
-__all__ = []
