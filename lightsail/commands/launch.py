@@ -74,6 +74,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help=f"output folder (default: ./{DEFAULT_OUT})")
     parser.add_argument("--json", action="store_true", help="print summary.json to stdout")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    parser.add_argument("--max-temperature", default=None, type=positive_quantity("K", "--max-temperature"),
+                        metavar="T", help="also run the launch with the power throttled so the sail's hottest point "
+                                          "stays <= T (e.g. 1500K); writes throttled.csv, throttled_summary.json")
 
 
 def _overrides(args) -> dict:
@@ -161,6 +164,13 @@ def run(args) -> int:
     for r in result.runs:
         _log(args, f"{r.label}: integrated in {r.seconds:.3f} s")
     result.write(out_dir)
+    if args.max_temperature is not None:
+        from lightsail.throttle import write_throttled
+
+        th = write_throttled(result, out_dir, args.max_temperature)
+        _log(args, f"throttled to T <= {th['max_temperature_K']:g} K: release at {th['t_throttle_release_s']} s, "
+                   f"beta_end = {th['beta_end']:.4f} (unthrottled hottest point "
+                   f"{th['temperature_peak_unthrottled_K']:.0f} K)")
     summary = result.summary_at(out_dir)
     print(dumps_json(summary) if args.json else _human(summary))
     return 0
