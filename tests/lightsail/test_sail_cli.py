@@ -84,3 +84,19 @@ def test_projector_map_and_pointing_offset(capsys):
 def test_stability_json_reports_leaving_the_beam(capsys):
     rec = _json(capsys, ["sail", "stability", "--duration", "0.05s", "--jitter", "1e-10rad", "--json", *GAUSS])
     assert rec["verdict"] == "unstable" and rec["left_beam"] and 0 < rec["t_leave_s"] < 0.05
+
+
+def test_launch_max_temperature_throttles_to_the_limit(tmp_path, capsys):
+    """`lightsail launch --max-temperature 2500K`: the hottest point stays at the limit,
+    the launch starts at constant force and opens the throttle later; unthrottled, the
+    Table 3 sail (A = 0.001, 35 GW, evenly filled, black faces) runs at ≈ 3148 K."""
+    out = tmp_path / "launch"
+    assert main(["launch", "--eta", "closed-form", "--max-temperature", "2500K", "--t-end", "300s",
+                 "--out", str(out), "--quiet"]) == 0
+    s = json.loads((out / "throttled_summary.json").read_text())
+    assert s["throttled_at_start"] and s["temperature_peak_K"] == pytest.approx(2500.0, rel=1e-9)
+    assert 0 < s["t_throttle_release_s"] < 300
+    assert s["temperature_peak_unthrottled_K"] == pytest.approx(3148, rel=2e-3)
+    rows = np.loadtxt(out / "throttled.csv", delimiter=",", skiprows=1)
+    before = rows[rows[:, 0] < s["t_throttle_release_s"]]
+    assert np.ptp(before[:, 6]) < 1e-9 * before[0, 6]  # constant force while throttled (η_b = 1 early)
