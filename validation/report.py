@@ -1,58 +1,82 @@
 """The validation report: one self-contained HTML page and results.json.
 
 The page needs no server, no JavaScript and no network: CSS is inline and every
-figure is embedded as a base64 ``data:`` URI. It opens with an overall PASS/FAIL
-banner and a summary table of every check (value, reference and its source,
-tolerance and why), then one section per area with its cases' notes, tables and
-figures, then the environment (versions, git revision, FFT backend, CPU, mode) and
-the run record (seeds, plans and parameters each case put in ``CaseResult.meta``).
-All text is HTML-escaped. results.json holds the same data machine-readably; a run
-can be read back with :func:`read_results`.
+figure is embedded as a base64 ``data:`` URI. It opens with a summary that fits one
+screen (1280 × 800): the PASS/FAIL verdict with the counts, one row per area (cases,
+checks, failures, regression notes, figures) and the headline numbers the README
+quotes, each against its independent reference. Then one section per area, where
+each check appears once (value, reference and its source, tolerance and why), a
+sweep of one property over one parameter is one row plus a figure (its points in a
+collapsible table), regression notes are shown apart from the checks and never
+counted as passes, and bulky detail (data tables, warnings, tracebacks, the run
+record) is collapsible. Then the environment (versions, git revision, FFT backend,
+CPU, mode, per-case times) and the run record (seeds, plans and parameters each case
+put in ``CaseResult.meta``). A print stylesheet lays it out for A4 or Letter. All
+text is HTML-escaped. results.json holds the same data machine-readably; a run can
+be read back with :func:`read_results`.
 """
 
 import base64
 import html
+import io
 import json
 import math
 import mimetypes
 import numbers
 import os
 import re
+import struct
 from pathlib import Path
 
 from validation.framework import CaseResult, Check, Figure
 from lightsail.output import atomic_write_json, atomic_write_text
 from validation.runner import CaseRun, Run
 
-__all__ = ["render_html", "results_dict", "write_report", "read_results", "jsonable",
-           "REPORT_NAME", "RESULTS_NAME"]
+__all__ = ["render_html", "results_dict", "write_report", "read_results", "jsonable", "png_info",
+           "REPORT_NAME", "RESULTS_NAME", "FIGURE_DPI"]
 
 REPORT_NAME = "report.html"
 RESULTS_NAME = "results.json"
 _MAX_LIST = 200  # longer arrays in meta are summarised, not dumped
+_MAX_FAILED_LISTED = 6  # failures named in the summary (all are in their sections)
+FIGURE_DPI = 150  # figures the report draws; case figures below this are marked
 
 _CSS = """
-body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,Helvetica,Arial,sans-serif;
- margin:0 auto;max-width:1200px;padding:1em 2em;color:#1b1b1b;line-height:1.4}
-h1{margin-bottom:.2em} h2{border-bottom:2px solid #ccc;padding-bottom:.2em;margin-top:2em}
-h3{margin-top:1.6em} .sub{color:#555;margin-top:0}
-.banner{padding:.8em 1.2em;border-radius:6px;font-size:1.3em;font-weight:bold;margin:1em 0}
+*{box-sizing:border-box}
+body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,Helvetica,Arial,sans-serif;font-size:14px;
+ margin:0 auto;max-width:1240px;padding:.6em 1.2em;color:#1b1b1b;line-height:1.35}
+h1{font-size:1.5em;margin:.2em 0} h2{font-size:1.3em;border-bottom:2px solid #ccc;padding-bottom:.15em;margin-top:1.6em}
+h3{font-size:1.08em;margin:1.3em 0 .2em 0} .sub{color:#555;margin:.1em 0 .4em 0;font-size:.92em}
+a{color:#0b57a4}
+.banner{padding:.45em .9em;border-radius:6px;font-size:1.15em;font-weight:bold;margin:.5em 0}
 .banner.pass{background:#dff3e0;border:2px solid #2e7d32;color:#1b5e20}
 .banner.fail{background:#fde2e1;border:2px solid #c62828;color:#8e0000}
-.banner ul{font-size:.75em;font-weight:normal;margin:.4em 0 0 0}
-table{border-collapse:collapse;margin:.6em 0 1.2em 0;font-size:.9em;width:100%}
-th,td{border:1px solid #ccc;padding:.25em .5em;text-align:left;vertical-align:top}
-th{background:#f0f0f0} td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
-tr.detail td{color:#444;font-size:.92em;border-top:none;background:#fafafa}
-tr.main td{border-bottom:none}
-.ok{color:#1b5e20;font-weight:bold} .bad{color:#b71c1c;font-weight:bold}
-tr.failrow td{background:#fff1f0}
-caption{caption-side:top;text-align:left;font-weight:bold;padding:.3em 0}
-figure{margin:1em 0 2em 0} figure img{max-width:100%;height:auto;border:1px solid #ddd}
-figcaption{color:#333;font-size:.92em;margin-top:.3em}
-pre{background:#f6f6f6;padding:.5em;overflow-x:auto;font-size:.85em}
-.note{margin:.5em 0} .missing{color:#b71c1c;border:1px dashed #b71c1c;padding:1em}
-nav ul{columns:2}
+.banner ul{font-size:.72em;font-weight:normal;margin:.3em 0 0 0;padding-left:1.4em}
+.summary-grid{display:grid;grid-template-columns:minmax(0,1fr) minmax(0,1fr);gap:0 1.2em}
+table{border-collapse:collapse;margin:.4em 0 .9em 0;font-size:.9em;width:100%}
+th,td{border:1px solid #ccc;padding:.2em .4em;text-align:left;vertical-align:top;overflow-wrap:anywhere}
+th{background:#f0f0f0} td.num{text-align:right;font-variant-numeric:tabular-nums}
+caption{caption-side:top;text-align:left;font-weight:bold;padding:.2em 0}
+.ok{color:#1b5e20;font-weight:bold} .bad{color:#b71c1c;font-weight:bold} .nb{color:#5d4037;font-weight:bold}
+tr.fail td{background:#fff1f0} tr.note td{background:#fbf8ef}
+table.checks td.name{width:52%} #headline-table td.num{white-space:nowrap} .why{color:#555;font-size:.9em;margin-top:.1em}
+details{margin:.3em 0} summary{cursor:pointer;color:#0b57a4}
+.figs{display:grid;grid-template-columns:repeat(auto-fill,minmax(370px,1fr));gap:.6em 1em;margin:.6em 0}
+figure{margin:0} figure img{width:100%;height:auto;border:1px solid #ddd}
+figcaption{color:#333;font-size:.88em;margin-top:.2em}
+pre{background:#f6f6f6;padding:.4em;font-size:.82em;white-space:pre-wrap;overflow-wrap:anywhere;margin:.2em 0}
+.note{margin:.35em 0} .missing{color:#b71c1c;border:1px dashed #b71c1c;padding:1em}
+.lowdpi{color:#b71c1c}
+@page{margin:12mm}
+@media print{
+ body{max-width:none;padding:0;font-size:8.5pt}
+ a{color:inherit;text-decoration:none}
+ .figs{grid-template-columns:1fr 1fr 1fr}
+ figure,tr,.banner{break-inside:avoid}
+ h2,h3,caption{break-after:avoid}
+ h2{margin-top:1em}
+ summary{color:inherit}
+}
 """
 
 
@@ -109,7 +133,8 @@ def results_dict(run: Run) -> dict:
     """The whole run as plain data (what results.json holds)."""
     failed = run.failed()
     return {"passed": run.passed, "quick": run.quick, "seconds": run.seconds,
-            "n_cases": len(run.cases), "n_checks": len(run.checks()), "n_failed": len(failed),
+            "n_cases": len(run.cases), "n_checks": len(run.counted()), "n_failed": len(failed),
+            "n_notes": len(run.notes()),
             "failed": [{"case": c.name, "check": k.name} for c, k in failed],
             "environment": jsonable(run.environment),
             "cases": [_case_dict(c, run.out_dir) for c in run.cases]}
@@ -121,7 +146,8 @@ def _float(x) -> float:
 
 def _check_from(d: dict) -> Check:
     return Check(d["name"], _float(d["value"]), _float(d["reference"]), d["source"],
-                 _float(d["tolerance"]), d["kind"], d["why"], d.get("unit", ""))
+                 _float(d["tolerance"]), d["kind"], d["why"], d.get("unit", ""), d.get("sweep", ""),
+                 _float(d.get("at")), d.get("axis", ""), d.get("headline", ""))
 
 
 def _case_from(d: dict, root: Path) -> CaseRun:
@@ -198,6 +224,8 @@ def _reference_text(c: Check) -> str:
 
 
 def _tolerance_text(c: Check) -> str:
+    if c.is_note:
+        return "none (not a check)"
     if c.kind == "abs":
         return "± " + _with_unit(c.tolerance, c.unit)
     if c.kind == "rel":
@@ -219,58 +247,221 @@ def _verdict(passed: bool) -> str:
     return '<span class="ok">PASS</span>' if passed else '<span class="bad">FAIL</span>'
 
 
-def _check_rows(run: CaseRun, chk: Check, with_case: bool) -> str:
-    cls = "main" if chk.passed else "main failrow"
-    lead = (f"<td>{_e(run.result.area)}</td><td><a href=\"#case-{_e(run.name)}\">{_e(run.name)}</a></td>"
-            if with_case else "")
-    cells = (f"{lead}<td>{_e(chk.name)}</td><td class=\"num\">{_e(_with_unit(chk.value, chk.unit))}</td>"
-             f"<td class=\"num\">{_e(_reference_text(chk))}</td><td class=\"num\">{_e(_tolerance_text(chk))}</td>"
-             f"<td class=\"num\">{_e(_error_text(chk))}</td><td>{_verdict(chk.passed)}</td>")
-    span = 8 if with_case else 6
-    detail = (f"<tr class=\"detail\"><td colspan=\"{span}\"><b>Reference:</b> {_e(chk.source)}"
-              f" &nbsp; <b>Why this tolerance:</b> {_e(chk.why)}</td></tr>")
-    return f"<tr class=\"{cls}\">{cells}</tr>{detail}"
+def _row_class(c: Check) -> str:
+    return "note" if c.is_note else ("pass" if c.passed else "fail")
 
 
-def _checks_table(pairs, with_case: bool, caption: str, table_id: str = "") -> str:
-    head = ["Area", "Case"] if with_case else []
-    head += ["Check", "Value", "Reference", "Tolerance", "Error", "Result"]
-    ident = f' id="{_e(table_id)}"' if table_id else ""
-    rows = "".join(_check_rows(r, c, with_case) for r, c in pairs)
-    if not rows:
-        rows = f'<tr><td colspan="{len(head)}">No checks.</td></tr>'
-    header = "".join(f"<th>{_e(h)}</th>" for h in head)
-    return f"<table{ident}><caption>{_e(caption)}</caption><thead><tr>{header}</tr></thead><tbody>{rows}</tbody></table>"
+def _result_cell(c: Check) -> str:
+    return '<span class="nb">NOTE</span>' if c.is_note else _verdict(c.passed)
 
 
-def _banner(run: Run) -> str:
-    n, failed = len(run.checks()), run.failed()
-    if not failed:
-        return (f'<div class="banner pass" id="verdict">PASS — all {n} checks in '
-                f'{len(run.cases)} cases passed</div>')
-    items = "".join(f'<li><a href="#case-{_e(c.name)}">{_e(c.name)}</a>: {_e(k.name)}</li>'
-                    for c, k in failed)
-    return (f'<div class="banner fail" id="verdict">FAIL — {len(failed)} of {n} checks failed'
-            f'<ul>{items}</ul></div>')
+def _why_html(source: str, why: str, note: bool = False) -> str:
+    label = "Why it is a note, not a check:" if note else "Why this tolerance:"
+    ref = f"<b>Reference:</b> {_e(source)} · " if source else ""
+    return f'<div class="why">{ref}<b>{label}</b> {_e(why)}</div>'
+
+
+def _check_anchor(run: CaseRun, index: int) -> str:
+    return f"check-{_slug(run.name)}-{index}"
+
+
+def _check_row(run: CaseRun, index: int, chk: Check) -> str:
+    cells = (f'<td class="name">{_e(chk.name)}{_why_html(chk.source, chk.why, chk.is_note)}</td>'
+             f'<td class="num">{_e(_with_unit(chk.value, chk.unit))}</td>'
+             f'<td class="num">{_e(_reference_text(chk))}</td><td class="num">{_e(_tolerance_text(chk))}</td>'
+             f'<td class="num">{_e(_error_text(chk))}</td><td>{_result_cell(chk)}</td>')
+    return f'<tr class="check {_row_class(chk)}" id="{_check_anchor(run, index)}">{cells}</tr>'
+
+
+_HEAD = ("Check (reference and why)", "Value", "Reference", "Tolerance", "Error", "Result")
+
+
+def _thead(head) -> str:
+    return "<thead><tr>" + "".join(f"<th>{_e(h)}</th>" for h in head) + "</tr></thead>"
+
+
+def _groups(checks) -> list:
+    """Checks of one case in order, a sweep's points gathered at its first point:
+    a list of ``("check", index, Check)`` and ``("sweep", name, [(index, Check), ...])``."""
+    out, sweeps = [], {}
+    for i, c in enumerate(checks):
+        if c.sweep:
+            if c.sweep not in sweeps:
+                sweeps[c.sweep] = []
+                out.append(("sweep", c.sweep, sweeps[c.sweep]))
+            sweeps[c.sweep].append((i, c))
+        else:
+            out.append(("check", i, c))
+    return out
+
+
+def _worst(points) -> Check:
+    """The point that used most of its tolerance (a failed one first)."""
+    def key(item):
+        used = item[1].used
+        return (not item[1].passed, -1.0 if math.isnan(used) else used)
+    return max(points, key=key)[1]
+
+
+def _span(points) -> str:
+    ats = [c.at for _, c in points if math.isfinite(c.at)]
+    if not ats:
+        return ""
+    return f"{_fmt(min(ats), 3)} to {_fmt(max(ats), 3)}"
+
+
+def _sweep_rows(run: CaseRun, name: str, points, figure_number: int) -> str:
+    w = _worst(points)
+    n_pass = sum(c.passed for _, c in points)
+    axis = points[0][1].axis
+    sources = list(dict.fromkeys(c.source for _, c in points))
+    whys = list(dict.fromkeys(c.why for _, c in points))
+    label = (f"{name} — sweep of {len(points)} points over {axis} {_span(points)} (Figure {figure_number}); "
+             f"shown: the point that used most of its tolerance, at {axis} = {_fmt(w.at, 4)}")
+    verdict = (f'{_verdict(n_pass == len(points))} {n_pass}/{len(points)}')
+    cells = (f'<td class="name">{_e(label)}{_why_html(" | ".join(sources), " | ".join(whys))}</td>'
+             f'<td class="num">{_e(_with_unit(w.value, w.unit))}</td>'
+             f'<td class="num">{_e(_reference_text(w))}</td><td class="num">{_e(_tolerance_text(w))}</td>'
+             f'<td class="num">{_e(_error_text(w))}</td><td>{verdict}</td>')
+    cls = "pass" if n_pass == len(points) else "fail"
+    inner = "".join(
+        f'<tr class="check {_row_class(c)}" id="{_check_anchor(run, i)}"><td class="num">{_e(_fmt(c.at, 5))}</td>'
+        f'<td>{_e(c.name)}</td><td class="num">{_e(_with_unit(c.value, c.unit))}</td>'
+        f'<td class="num">{_e(_reference_text(c))}</td><td class="num">{_e(_tolerance_text(c))}</td>'
+        f'<td class="num">{_e(_error_text(c))}</td><td>{_result_cell(c)}</td></tr>' for i, c in points)
+    table = (f'<table class="points">{_thead((axis, "Point", "Value", "Reference", "Tolerance", "Error", "Result"))}'
+             f"<tbody>{inner}</tbody></table>")
+    return (f'<tr class="sweep {cls}">{cells}</tr><tr class="sweep-points"><td colspan="6">'
+            f"<details><summary>All {len(points)} points of this sweep</summary>{table}</details></td></tr>")
+
+
+def _checks_table(run: CaseRun, first_figure: int) -> tuple[str, list]:
+    """The case's checks, each once, sweeps as one row; returns (html, sweep figures)."""
+    rows, figures, number = [], [], first_figure
+    groups = _groups(run.result.checks)
+    for kind, key, item in groups:
+        if kind == "check" and not item.is_note:
+            rows.append(_check_row(run, key, item))
+        elif kind == "sweep":
+            rows.append(_sweep_rows(run, key, item, number))
+            figures.append((key, item))
+            number += 1
+    notes = [_check_row(run, key, item) for kind, key, item in groups if kind == "check" and item.is_note]
+    body = "".join(rows) or f'<tr><td colspan="{len(_HEAD)}">No checks.</td></tr>'
+    out = f'<table class="checks">{_thead(_HEAD)}<tbody>{body}</tbody></table>'
+    if notes:
+        out += (f'<table class="checks notes"><caption>Regression notes: numbers that hold by construction, '
+                f"recorded so a change shows; not checks, not counted as passes</caption>{_thead(_HEAD)}"
+                f"<tbody>{''.join(notes)}</tbody></table>")
+    return out, figures
+
+
+# --------------------------------------------------------------------------- figures
+def png_info(data: bytes) -> tuple:
+    """(width px, height px, dpi or None) of PNG bytes (IHDR and the pHYs chunk)."""
+    if data[:8] != b"\x89PNG\r\n\x1a\n":
+        return None, None, None
+    width, height = struct.unpack(">II", data[16:24])
+    dpi, pos = None, 8
+    while pos + 8 <= len(data):
+        length, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        if kind == b"pHYs" and length == 9:
+            px, _, unit = struct.unpack(">IIB", data[pos + 8:pos + 17])
+            dpi = round(px * 0.0254) if unit == 1 else None
+            break
+        if kind in (b"IDAT", b"IEND"):
+            break
+        pos += 12 + length
+    return width, height, dpi
+
+
+def _data_uri(data: bytes, mime: str = "image/png") -> str:
+    return f"data:{mime};base64,{base64.b64encode(data).decode('ascii')}"
 
 
 def _figure_html(fig: Figure, number: int) -> str:
     path = Path(fig.path)
-    caption = f"<figcaption><b>Figure {number}.</b> {_e(fig.caption)}</figcaption>"
     try:
         data = path.read_bytes()
     except OSError:
+        caption = f"<figcaption><b>Figure {number}.</b> {_e(fig.caption)}</figcaption>"
         return f'<figure><div class="missing">Figure file missing: {_e(path.name)}</div>{caption}</figure>'
     mime = mimetypes.guess_type(path.name)[0] or "image/png"
-    uri = f"data:{mime};base64,{base64.b64encode(data).decode('ascii')}"
-    return f'<figure><img src="{uri}" alt="{_e(fig.caption)}">{caption}</figure>'
+    _, _, dpi = png_info(data)
+    low = (f' <span class="lowdpi">(saved at {dpi} dpi, below the report\'s {FIGURE_DPI})</span>'
+           if dpi is not None and dpi < FIGURE_DPI else "")
+    caption = f"<figcaption><b>Figure {number}.</b> {_e(fig.caption)}{low}</figcaption>"
+    return f'<figure><img src="{_data_uri(data, mime)}" alt="{_e(fig.caption)}">{caption}</figure>'
 
 
+def _sweep_png(name: str, points) -> bytes:
+    """Value (markers: passed filled, failed crosses) and reference (line) against the
+    swept parameter, the tolerance dashed; log axes where the numbers span decades."""
+    from matplotlib.figure import Figure as MplFigure
+
+    checks = sorted((c for _, c in points), key=lambda c: c.at)
+    x = [c.at for c in checks]
+    value = [c.value for c in checks]
+    ref = [c.reference for c in checks]
+    lo, hi = [], []
+    for c in checks:
+        if c.kind == "abs":
+            lo.append(c.reference - c.tolerance), hi.append(c.reference + c.tolerance)
+        elif c.kind == "rel":
+            lo.append(c.reference - c.tolerance * abs(c.reference)), hi.append(c.reference + c.tolerance * abs(c.reference))
+        elif c.kind == "max":
+            lo.append(math.nan), hi.append(c.reference + c.tolerance)
+        else:
+            lo.append(c.reference - c.tolerance), hi.append(math.nan)
+    fig = MplFigure(figsize=(5.0, 2.7), layout="constrained")
+    ax = fig.add_subplot()
+    errors_only = all(c.kind in ("abs", "max") and c.reference == 0 for c in checks)
+    if not errors_only:
+        ax.plot(x, ref, "k-", lw=1, label="reference")
+    ax.plot(x, hi, "--", color="0.45", lw=0.9, label="tolerance" if c.kind in ("abs", "rel") else "bound")
+    if any(math.isfinite(v) for v in lo) and not errors_only:
+        ax.plot(x, lo, "--", color="0.45", lw=0.9)
+    ok = [(a, v) for a, v, c in zip(x, value, checks) if c.passed]
+    bad = [(a, v) for a, v, c in zip(x, value, checks) if not c.passed]
+    if ok:
+        ax.plot(*zip(*ok), "o", color="C0", ms=4, label="computed (passed)")
+    if bad:
+        ax.plot(*zip(*bad), "x", color="C3", ms=7, mew=2, label="computed (failed)")
+    finite_x = [a for a in x if math.isfinite(a)]
+    if finite_x and min(finite_x) > 0 and max(finite_x) / min(finite_x) >= 20:
+        ax.set_xscale("log")
+    ys = [v for v in value + ref + hi + lo if math.isfinite(v)]
+    if ys and min(ys) > 0 and max(ys) / min(ys) >= 50:
+        ax.set_yscale("log")
+    unit = checks[0].unit
+    ax.set_xlabel(checks[0].axis or "parameter")
+    ax.set_ylabel(f"value [{unit}]" if unit else "value")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=FIGURE_DPI)
+    return buf.getvalue()
+
+
+def _sweep_figure_html(name: str, points, number: int) -> str:
+    n_pass = sum(c.passed for _, c in points)
+    caption = (f"<figcaption><b>Figure {number}.</b> Sweep: {_e(name)}. Computed value (points) against "
+               f"{_e(points[0][1].axis)}, the reference (line) and the tolerance (dashed); "
+               f"{n_pass} of {len(points)} points within tolerance.</figcaption>")
+    try:
+        uri = _data_uri(_sweep_png(name, points))
+    except Exception as exc:  # noqa: BLE001 - a plotting failure must not lose the report
+        return f'<figure><div class="missing">Sweep figure failed: {_e(exc)}</div>{caption}</figure>'
+    return f'<figure><img src="{uri}" alt="Sweep: {_e(name)}">{caption}</figure>'
+
+
+# ---------------------------------------------------------------------------- tables
 def _table_html(table) -> str:
     caption, header, rows = table
     head = "".join(f"<th>{_e(h)}</th>" for h in header)
     body = "".join("<tr>" + "".join(_cell(v) for v in row) + "</tr>" for row in rows)
-    return f"<table><caption>{_e(caption)}</caption><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+    return (f"<details><summary>Data: {_e(caption)} ({len(rows)} rows)</summary><table><caption>{_e(caption)}"
+            f"</caption><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table></details>")
 
 
 def _cell(value) -> str:
@@ -281,21 +472,33 @@ def _cell(value) -> str:
 
 def _note_html(note) -> str:
     text = str(note)
-    return f"<pre>{_e(text)}</pre>" if "\n" in text.strip() else f'<p class="note">{_e(text)}</p>'
+    if "\n" in text.strip():
+        first = text.strip().splitlines()[-1][:120]
+        return f"<details><summary>Record: {_e(first)}</summary><pre>{_e(text)}</pre></details>"
+    if text.startswith("Warnings raised while running"):
+        return f"<details><summary>Warnings raised while running</summary><p class=\"note\">{_e(text)}</p></details>"
+    return f'<p class="note">{_e(text)}</p>'
 
 
 def _case_html(run: CaseRun, first_figure: int) -> tuple[str, int]:
     r = run.result
+    counted, notes = r.counted(), len(r.checks) - len(r.counted())
+    failed = sum(not c.passed for c in counted)
     parts = [f'<section id="case-{_e(run.name)}"><h3>{_e(r.title)} — {_verdict(run.passed)}</h3>',
-             f'<p class="sub">case <code>{_e(run.name)}</code>, {len(r.checks)} checks, '
-             f'{len(r.figures)} figures, {run.seconds:.1f} s wall ({run.cpu_seconds:.1f} s CPU)</p>']
+             f'<p class="sub">case <code>{_e(run.name)}</code>: {len(counted)} checks, {failed} failed'
+             + (f", {notes} regression notes" if notes else "")
+             + f", {len(r.figures)} figures, {run.seconds:.1f} s wall ({run.cpu_seconds:.1f} s CPU)</p>"]
+    number = first_figure + len(r.figures)
+    table, sweeps = _checks_table(run, number)
+    parts.append(table)
+    figs = [_figure_html(fig, first_figure + i) for i, fig in enumerate(r.figures)]
+    figs += [_sweep_figure_html(name, points, number + i) for i, (name, points) in enumerate(sweeps)]
+    if figs:
+        parts.append(f'<div class="figs">{"".join(figs)}</div>')
     parts += [_note_html(n) for n in r.notes]
-    parts.append(_checks_table([(run, c) for c in r.checks], False, f"Checks of {r.title}"))
     parts += [_table_html(t) for t in r.tables]
-    for i, fig in enumerate(r.figures):
-        parts.append(_figure_html(fig, first_figure + i))
     parts.append("</section>")
-    return "".join(parts), first_figure + len(r.figures)
+    return "".join(parts), number + len(sweeps)
 
 
 def _areas(run: Run) -> dict:
@@ -315,6 +518,7 @@ def _area_sections(run: Run) -> str:
     return "".join(parts)
 
 
+# ---------------------------------------------------------------------- environment
 def _compact(value, indent: str = "") -> str:
     """Readable text for a recorded value: {value, unit} pairs as "v unit", dicts as
     "key: value" lines, short lists on one line."""
@@ -349,35 +553,81 @@ def _kv_table(items, caption: str, table_id: str, head=("Item", "Value")) -> str
             f"</thead><tbody>{rows}</tbody></table>")
 
 
+def _cases_table(run: Run) -> str:
+    head = ["Area", "Case", "Checks", "Failed", "Notes", "Figures", "Wall time [s]", "CPU time [s]", "Result"]
+    rows = "".join(
+        f'<tr class="{"pass" if c.passed else "fail"}"><td>{_e(c.result.area)}</td>'
+        f'<td><a href="#case-{_e(c.name)}">{_e(c.name)}</a></td>'
+        f'<td class="num">{len(c.result.counted())}</td>'
+        f'<td class="num">{sum(not k.passed for k in c.result.checks)}</td>'
+        f'<td class="num">{len(c.result.checks) - len(c.result.counted())}</td>'
+        f'<td class="num">{len(c.result.figures)}</td><td class="num">{c.seconds:.1f}</td>'
+        f'<td class="num">{_fmt(c.cpu_seconds, 3)}</td><td>{_verdict(c.passed)}</td></tr>' for c in run.cases)
+    return (f'<table id="cases-table"><caption>Cases run ({"quick" if run.quick else "full"} mode)</caption>'
+            f"{_thead(head)}<tbody>{rows}</tbody></table>")
+
+
 def _environment_html(run: Run) -> str:
     env = [((k,), v) for k, v in run.environment.items()]
     env.append((("total run time [s]",), f"{run.seconds:.1f}"))
     meta = [((c.name, k), v) for c in run.cases for k, v in jsonable(c.result.meta).items()]
-    return ('<h2 id="environment">Environment and run record</h2>'
+    return ('<h2 id="environment">Environment and run record</h2>' + _cases_table(run)
             + _kv_table(env, "Environment of this run", "environment-table")
+            + f"<details><summary>Seeds, plans and parameters recorded by each case ({len(meta)} items)</summary>"
             + _kv_table(meta, "Seeds, plans and parameters recorded by each case (CaseResult.meta)",
-                        "run-record", head=("Case", "Item", "Value")))
+                        "run-record", head=("Case", "Item", "Value")) + "</details>")
 
 
-def _cases_table(run: Run) -> str:
-    head = ["Area", "Case", "Title", "Checks", "Failed", "Figures", "Wall time [s]", "CPU time [s]", "Result"]
-    rows = "".join(
-        f'<tr class="{"" if c.passed else "failrow"}"><td>{_e(c.result.area)}</td>'
-        f'<td><a href="#case-{_e(c.name)}">{_e(c.name)}</a></td><td>{_e(c.result.title)}</td>'
-        f'<td class="num">{len(c.result.checks)}</td>'
-        f'<td class="num">{sum(not k.passed for k in c.result.checks)}</td>'
-        f'<td class="num">{len(c.result.figures)}</td><td class="num">{c.seconds:.1f}</td>'
-        f'<td class="num">{_fmt(c.cpu_seconds, 3)}</td><td>{_verdict(c.passed)}</td></tr>' for c in run.cases)
-    header = "".join(f"<th>{_e(h)}</th>" for h in head)
-    return (f'<table id="cases-table"><caption>Cases run ({"quick" if run.quick else "full"} mode)</caption>'
-            f"<thead><tr>{header}</tr></thead><tbody>{rows}</tbody></table>")
+# -------------------------------------------------------------------------- summary
+def _banner(run: Run) -> str:
+    n, failed, notes = len(run.counted()), run.failed(), len(run.notes())
+    extra = f"; {notes} regression notes (not counted)" if notes else ""
+    if not failed:
+        return (f'<div class="banner pass" id="verdict">PASS — all {n} checks in '
+                f'{len(run.cases)} cases passed{extra}</div>')
+    items = "".join(f'<li><a href="#case-{_e(c.name)}">{_e(c.name)}</a>: {_e(k.name)}</li>'
+                    for c, k in failed[:_MAX_FAILED_LISTED])
+    if len(failed) > _MAX_FAILED_LISTED:
+        items += f"<li>and {len(failed) - _MAX_FAILED_LISTED} more, marked FAIL in their sections</li>"
+    return (f'<div class="banner fail" id="verdict">FAIL — {len(failed)} of {n} checks failed{extra}'
+            f'<ul>{items}</ul></div>')
 
 
-def _contents(run: Run) -> str:
-    items = ['<li><a href="#summary">Summary of all checks</a></li>']
-    items += [f'<li><a href="#area-{_slug(a)}">{_e(a)}</a></li>' for a in _areas(run)]
-    items.append('<li><a href="#environment">Environment and run record</a></li>')
-    return f"<nav><ul>{''.join(items)}</ul></nav>"
+def _areas_table(run: Run) -> str:
+    rows = []
+    for area, runs in _areas(run).items():
+        checks = [k for c in runs for k in c.result.checks]
+        counted = [k for k in checks if not k.is_note]
+        failed = sum(not k.passed for k in counted)
+        ok = all(c.passed for c in runs)
+        rows.append(f'<tr class="{"pass" if ok else "fail"}"><td><a href="#area-{_slug(area)}">{_e(area)}</a></td>'
+                    f'<td class="num">{len(runs)}</td><td class="num">{len(counted)}</td>'
+                    f'<td class="num">{failed}</td><td class="num">{len(checks) - len(counted)}</td>'
+                    f'<td class="num">{sum(len(c.result.figures) for c in runs)}</td><td>{_verdict(ok)}</td></tr>')
+    return (f'<table id="areas-table"><caption>Areas</caption>'
+            f'{_thead(("Area", "Cases", "Checks", "Failed", "Notes", "Figures", "Result"))}'
+            f"<tbody>{''.join(rows)}</tbody></table>")
+
+
+def _headline_table(run: Run) -> str:
+    rows = []
+    for case in run.cases:
+        for i, k in enumerate(case.result.checks):
+            if k.headline:
+                rows.append(f'<tr class="{_row_class(k)}"><td><a href="#{_check_anchor(case, i)}">{_e(k.headline)}</a>'
+                            f'</td><td class="num">{_e(_with_unit(k.value, k.unit))}</td>'
+                            f'<td class="num">{_e(_with_unit(k.reference, k.unit))}</td><td>{_result_cell(k)}</td></tr>')
+    if not rows:
+        rows = ['<tr><td colspan="4">No headline numbers in this run.</td></tr>']
+    return (f'<table id="headline-table"><caption>Headline numbers (README) against independent references</caption>'
+            f'{_thead(("Quantity", "Computed", "Independent", "Result"))}<tbody>{"".join(rows)}</tbody></table>')
+
+
+def _summary(run: Run) -> str:
+    return (f'<section id="summary">{_banner(run)}<div class="summary-grid">'
+            f"<div>{_areas_table(run)}</div><div>{_headline_table(run)}</div></div>"
+            f'<p class="sub">Each check appears once, in its area below, with its reference, tolerance and why; '
+            f'a sweep is one row and a figure. <a href="#environment">Environment and run record</a>.</p></section>')
 
 
 def _header(run: Run) -> str:
@@ -392,12 +642,7 @@ def _header(run: Run) -> str:
 def render_html(run: Run) -> str:
     """The report page as one self-contained HTML string (no scripts, no links out)."""
     title = "lightsail-optics validation — " + ("PASS" if run.passed else "FAIL")
-    body = (_header(run) + _banner(run) + _contents(run) + _cases_table(run)
-            + '<h2 id="summary">Summary of all checks</h2>'
-            + _checks_table(run.checks(), True, f"All {len(run.checks())} checks; the second line "
-                            "of each row gives the reference's source and why the tolerance is what it is",
-                            "summary-table")
-            + _area_sections(run) + _environment_html(run))
+    body = _header(run) + _summary(run) + _area_sections(run) + _environment_html(run)
     return (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
             f'<meta name="viewport" content="width=device-width, initial-scale=1">'
             f"<title>{_e(title)}</title><style>{_CSS}</style></head><body>{body}</body></html>\n")

@@ -23,11 +23,10 @@ from validation import cases as _cases
 from validation.framework import CaseResult, Check, Figure
 
 __all__ = ["CaseRun", "Run", "run_cases", "run_case", "select_cases", "environment",
-           "cpu_model", "fft_description", "failed_check", "QUICK_BUDGET"]
+           "cpu_model", "fft_description", "failed_check"]
 
 _MAX_WARNINGS = 10
 _GERUND = {"imported": "importing", "ran": "running"}
-QUICK_BUDGET = 30.0  # s; a case's quick form should finish well within this (notes/common.md)
 
 
 @dataclass(frozen=True)
@@ -72,8 +71,16 @@ class Run:
         return all(c.passed for c in self.cases)
 
     def checks(self) -> list:
-        """All ``(CaseRun, Check)`` pairs in report order."""
+        """All ``(CaseRun, Check)`` pairs in report order, regression notes included."""
         return [(c, chk) for c in self.cases for chk in c.result.checks]
+
+    def counted(self) -> list:
+        """The ``(CaseRun, Check)`` pairs that are checks proper (notes left out)."""
+        return [(c, chk) for c, chk in self.checks() if not chk.is_note]
+
+    def notes(self) -> list:
+        """The ``(CaseRun, Check)`` pairs that are regression notes."""
+        return [(c, chk) for c, chk in self.checks() if chk.is_note]
 
     def failed(self) -> list:
         """The ``(CaseRun, Check)`` pairs that failed."""
@@ -200,12 +207,13 @@ def run_cases(names, out_dir, quick: bool, log=None) -> Run:
 
 
 def _case_line(i: int, n: int, run: CaseRun, quick: bool) -> str:
-    checks = run.result.checks
+    checks = run.result.counted()
     failed = sum(not c.passed for c in checks)
     status = "PASS" if run.passed else "FAIL"
-    return (f"[{i}/{n}] {run.name}: {status} {len(checks)} checks, {failed} failed, "
-            f"{len(run.result.figures)} figures, {run.seconds:.1f} s ({run.cpu_seconds:.1f} s CPU)"
-            + (f" (over the {QUICK_BUDGET:.0f} s quick budget)" if quick and run.seconds > QUICK_BUDGET else ""))
+    notes = len(run.result.checks) - len(checks)
+    return (f"[{i}/{n}] {run.name}: {status} {len(checks)} checks, {failed} failed"
+            + (f", {notes} regression notes" if notes else "")
+            + f", {len(run.result.figures)} figures, {run.seconds:.1f} s ({run.cpu_seconds:.1f} s CPU)")
 
 
 def _numbers(chk: Check) -> str:

@@ -17,7 +17,6 @@ NAME = "validate"
 HELP = ("Run the validation cases and write a self-contained HTML report and results.json "
         "(exit 1 if any check fails).")
 DEFAULT_OUT = "validation_report"
-QUICK_TOTAL, FULL_TOTAL = 180.0, 1200.0  # s; issue 7: --quick < 3 min, full < 20 min on 2 cores
 
 
 def add_arguments(parser) -> None:
@@ -52,15 +51,15 @@ def _list_cases() -> int:
 def _summary(run, html_path: Path) -> None:
     failed = run.failed()
     timing = ", ".join(f"{c.name} {c.seconds:.1f} s" for c in run.cases)
-    budget = QUICK_TOTAL if run.quick else FULL_TOTAL
-    over = f" — over the {budget / 60:.0f}-minute budget" if run.seconds > budget else ""
     cpu = sum(c.cpu_seconds for c in run.cases)
     _log(f"timings: {timing}; total {run.seconds:.1f} s wall, {cpu:.1f} s CPU "
-         f"({'quick' if run.quick else 'full'}){over}")
+         f"({'quick' if run.quick else 'full'})")
     for case, chk in failed:
         _log(f"FAILED {case.name}: {chk.name}")
     verdict = "PASS" if not failed else f"FAIL ({len(failed)} failed)"
-    _log(f"{verdict}: {len(run.checks())} checks in {len(run.cases)} cases; report {html_path}")
+    notes = len(run.notes())
+    _log(f"{verdict}: {len(run.counted())} checks in {len(run.cases)} cases"
+         + (f" ({notes} regression notes, not counted)" if notes else "") + f"; report {html_path}")
 
 
 def run(args) -> int:

@@ -15,7 +15,7 @@ import pytest
 import validation.cases as cases_pkg
 from validation import report, runner
 from lightsail.cli import main
-from validation.framework import CaseResult, Figure, check_bound, check_close
+from validation.framework import CaseResult, Figure, check_bound, check_close, regression_note, sweep
 from lightsail.output import dumps_json
 
 
@@ -40,6 +40,13 @@ def _good_run(out_dir, quick):
     r.checks.append(check_close("relative check", 1.0005, 1.0, 1e-3, kind="rel", source="by hand",
                                 why="one part in 1e3"))
     r.checks.append(check_bound("a bound", 0.2, 0.5, source="prolate bound", why="it is a bound"))
+    r.checks += sweep("error against N", "N [px]", [(n, check_close(f"error at N = {n}", 1e-3 / n, 0.0, 1e-4,
+                                                                   source="second order", why="sampling"))
+                                                   for n in (16, 32, 64)])
+    r.checks.append(regression_note("an identity", 0.0, reference=0.0, source="construction",
+                                    why="holds by construction"))
+    r.checks.append(check_close("headline number", 0.14, 0.14, 1e-9, source="independent integrator",
+                                why="two solvers", headline="β(600 s)"))
     r.figures.append(Figure(str(_png(out_dir / "one.png", "one")), "First figure: look at the slope"))
     r.figures.append(Figure("two.png", "Second figure, relative path"))
     _png(out_dir / "two.png", "two")
@@ -73,7 +80,10 @@ _FAKES = {"good": ("Area <A>", _good_run), "bad": ("Area B", _bad_run),
 
 @pytest.fixture
 def fake_cases(monkeypatch):
-    """Serve fake case modules to the runner instead of validation.cases."""
+    """Serve fake case modules to the runner instead of validation.cases.
+
+    The good case has 7 checks (one a 3-point sweep, one a headline) and one regression
+    note; the bad case 2 failing checks."""
     mods = {}
     for name, (area, fn) in _FAKES.items():
         mod = types.ModuleType(f"fake_{name}")
@@ -91,11 +101,12 @@ def fake_cases(monkeypatch):
 
 
 class _Tables(HTMLParser):
-    """Collect table ids with their row classes, and every <img src>."""
+    """Collect table ids with their row classes, every <img src>, every row class and
+    the ids of check rows."""
 
     def __init__(self):
         super().__init__()
-        self.rows, self.imgs, self.table, self.tags = {}, [], None, []
+        self.rows, self.imgs, self.table, self.tags, self.all_rows, self.check_ids = {}, [], None, [], [], []
 
     def handle_starttag(self, tag, attrs):
         a = dict(attrs)
@@ -103,8 +114,12 @@ class _Tables(HTMLParser):
         if tag == "table":
             self.table = a.get("id")
             self.rows.setdefault(self.table, [])
-        elif tag == "tr" and self.table:
-            self.rows[self.table].append(a.get("class", ""))
+        elif tag == "tr":
+            self.all_rows.append(a.get("class", ""))
+            if self.table:
+                self.rows[self.table].append(a.get("class", ""))
+            if (a.get("id") or "").startswith("check-"):
+                self.check_ids.append(a["id"])
         elif tag == "img":
             self.imgs.append(a.get("src", ""))
 
@@ -128,7 +143,7 @@ def test_json_stdout_is_clean_results(fake_cases, tmp_path, capsys):
     assert main(["validate", "--json", "--out", str(tmp_path / "j"), "good"]) == 0
     captured = capsys.readouterr()
     data = json.loads(captured.out)
-    assert data["n_checks"] == 3 and data["passed"] is True
+    assert data["n_checks"] == 7 and data["n_notes"] == 1 and data["passed"] is True
     assert "chatter from a case" in captured.err
 
 
@@ -156,23 +171,35 @@ def test_missing_figure_is_a_failed_check(fake_cases, tmp_path):
     assert "never_written.png" in run.failed()[0][1].name
 
 
-def test_page_has_summary_table_and_every_figure_as_data_uri(fake_cases, tmp_path):
-    """Every check has a summary row; every figure is embedded byte-for-byte."""
+def test_page_shows_each_check_once_sweeps_as_a_row_and_every_figure_as_data_uri(fake_cases, tmp_path):
+    """Each check (and note) has exactly one row, in its case's section; the summary
+    has one row per area and the headline numbers, no check rows; a sweep is one row
+    plus a report-drawn figure; every case figure is embedded byte-for-byte."""
     run = _run(tmp_path, ["good", "bad"])
     html_path, _ = report.write_report(run)
     page = html_path.read_text(encoding="utf-8")
     parsed = _Tables()
     parsed.feed(page)
-    main_rows = [c for c in parsed.rows["summary-table"] if "main" in c]
-    assert len(main_rows) == len(run.checks()) == 5
-    assert sum("failrow" in c for c in main_rows) == 2
+    n_all = len(run.checks())
+    assert n_all == 10 and len(run.counted()) == 9 and len(run.notes()) == 1
+    assert len(parsed.check_ids) == len(set(parsed.check_ids)) == n_all  # each check exactly once
+    assert sum(c.startswith("check fail") for c in parsed.all_rows) == 2
+    assert sum(c.startswith("check note") for c in parsed.all_rows) == 1
+    assert sum(c.startswith("sweep ") for c in parsed.all_rows) == 1 and "sweep-points" in parsed.all_rows
+    assert "summary-table" not in parsed.rows
+    assert len(parsed.rows["areas-table"]) == 1 + 2  # header + one row per area
+    assert len(parsed.rows["headline-table"]) == 1 + 1
     assert len(parsed.rows["cases-table"]) == 1 + len(run.cases)  # header + one row per case
     figures = [f for c in run.cases for f in c.result.figures]
-    assert len(parsed.imgs) == len(figures) == 2
-    for src, fig in zip(parsed.imgs, figures):
+    assert len(parsed.imgs) == len(figures) + 1  # + the sweep's figure
+    case_imgs = parsed.imgs[:2]
+    for src, fig in zip(case_imgs, figures):
         assert src.startswith("data:image/png;base64,")
         assert base64.b64decode(src.split(",", 1)[1]) == Path(fig.path).read_bytes()
-    assert 'class="banner fail"' in page and "FAIL — 2 of 5 checks failed" in page
+    sweep_png = base64.b64decode(parsed.imgs[2].split(",", 1)[1])
+    assert report.png_info(sweep_png)[2] >= report.FIGURE_DPI
+    assert 'class="banner fail"' in page and "FAIL — 2 of 9 checks failed; 1 regression notes" in page
+    assert "saved at 50 dpi, below the report" in page  # the fake figures are low-resolution
     umask = os.umask(0o022)
     os.umask(umask)
     assert html_path.stat().st_mode & 0o777 == 0o666 & ~umask  # not mkstemp's private 0600
@@ -198,7 +225,7 @@ def test_results_json_round_trips(fake_cases, tmp_path):
     run = _run(tmp_path, ["good", "bad"])
     _, json_path = report.write_report(run)
     data = json.loads(json_path.read_text())
-    assert data["passed"] is False and data["n_checks"] == 5 and data["n_failed"] == 2
+    assert data["passed"] is False and data["n_checks"] == 9 and data["n_failed"] == 2
     back = report.read_results(json_path)
     for a, b in zip(run.cases, back.cases):
         assert _same(a, b)
@@ -296,3 +323,34 @@ def test_performance_case_tables_rows_and_sanity_checks_times(tmp_path, monkeypa
     assert "1.3×" in caption  # the issue's goal shown beside the measured ratios
     assert any("measured on this machine at this time" in n.lower() for n in result.notes)
     assert Path(result.figures[0].path).is_file()
+
+
+def test_regression_note_is_never_a_pass_or_a_failure():
+    """A note is shown, never counted: not in the checks, not failed, even with NaN."""
+    note = regression_note("identity", math.nan, why="by construction")
+    result = CaseResult("A", "t", [note, check_close("c", 1.0, 1.0, 0.1, source="s", why="w")])
+    assert note.is_note and note.passed and math.isnan(note.used)
+    assert result.passed and result.counted() == result.checks[1:]
+    with pytest.raises(ValueError, match="kind"):
+        check_close("x", 1.0, 1.0, 0.1, kind="approx", source="s", why="w")
+
+
+def test_sweep_marks_points_and_report_shows_the_worst():
+    """sweep() keeps each point's own numbers; the report row shows the point that used
+    most of its tolerance and counts the points that passed."""
+    pts = sweep("s", "z [m]", [(z, check_close(f"p{z}", e, 0.0, 1e-3, source="a", why="b"))
+                               for z, e in ((1.0, 1e-4), (10.0, 9e-4), (100.0, 2e-3))])
+    assert [p.at for p in pts] == [1.0, 10.0, 100.0] and {p.sweep for p in pts} == {"s"}
+    assert report._worst(list(enumerate(pts))).name == "p100.0"
+    run = runner.CaseRun("c", CaseResult("A", "t", pts), 0.0, Path("."))
+    html, figures = report._checks_table(run, 1)
+    assert "FAIL</span> 2/3" in html and len(figures) == 1
+
+
+def test_no_budget_message_in_console_or_report(fake_cases, tmp_path, capsys):
+    """Run-time budgets belong to the benchmarks: the validate console and page carry none."""
+    assert main(["validate", "--out", str(tmp_path / "a"), "good"]) == 0
+    err = capsys.readouterr().err
+    page = (tmp_path / "a" / "report.html").read_text(encoding="utf-8")
+    for text in (err, page):
+        assert "minute budget" not in text and "quick budget" not in text and "over the" not in text

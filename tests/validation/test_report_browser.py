@@ -1,10 +1,13 @@
-"""The report opened in a real browser (headless Chromium): the summary table and
-every figure are present and visible.
+"""The report opened in a real browser (headless Chromium), as a reviewer would: the
+summary fits the first screen (1280 × 800 window), no element is wider than the
+window, every check row is there once, every figure has loaded, and the page printed
+to PDF on A4 and on Letter stays within a stated number of pages.
 
 The page itself has no JavaScript. The test renders a *copy* of it with a small
 probe script appended that, after the load event, measures every <img> (decoded
-natural width, rendered size, CSS visibility) and the summary table, and writes the
-result into the DOM, which Chromium's ``--dump-dom`` prints.
+natural width, rendered size, CSS visibility), the summary, the check rows and every
+element's box against the window (every <details> opened), and writes the result into the DOM, which
+Chromium's ``--dump-dom`` prints; ``--print-to-pdf`` gives the page count.
 
 Which report is checked:
 - always: a synthetic report with real matplotlib figures and a failing check;
@@ -17,6 +20,7 @@ Without Chromium the tests skip, saying how to install it.
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -25,21 +29,32 @@ from pathlib import Path
 import pytest
 
 from validation import report, runner
-from validation.framework import CaseResult, Figure, check_close
+from validation.framework import CaseResult, Figure, check_close, sweep
 
 _PROBE = """<script>
 window.addEventListener("load", function () {
-  var out = {imgs: [], summary: null};
+  // every collapsible detail opened, so that what a reader can expand is measured too
+  document.querySelectorAll("details").forEach(function (d) { d.open = true; });
+  var root = document.documentElement, vw = root.clientWidth;
+  var out = {imgs: [], summary: null, overflow: [], viewport: [vw, window.innerHeight],
+             scroll_width: root.scrollWidth, height: root.scrollHeight,
+             checks: document.querySelectorAll("tr[id^=check-]").length};
   document.querySelectorAll("img").forEach(function (im) {
     var r = im.getBoundingClientRect(), cs = getComputedStyle(im);
     out.imgs.push({natural: im.naturalWidth, width: r.width, height: r.height,
                    complete: im.complete, visibility: cs.visibility, display: cs.display});
   });
-  var t = document.getElementById("summary-table");
-  if (t) {
-    var r = t.getBoundingClientRect();
-    out.summary = {rows: t.querySelectorAll("tbody tr.main").length, width: r.width, height: r.height,
-                   visibility: getComputedStyle(t).visibility};
+  document.querySelectorAll("body *").forEach(function (el) {
+    var r = el.getBoundingClientRect();
+    if (r.width > 0 && (r.right > vw + 0.5 || r.left < -0.5))
+      out.overflow.push(el.tagName + "." + el.className + " right=" + Math.round(r.right));
+  });
+  var s = document.getElementById("summary");
+  if (s) {
+    var r = s.getBoundingClientRect();
+    out.summary = {top: r.top + window.scrollY, bottom: r.bottom + window.scrollY, width: r.width,
+                   visibility: getComputedStyle(s).visibility,
+                   areas: document.querySelectorAll("#areas-table tbody tr").length};
   }
   var p = document.createElement("pre");
   p.id = "lightsail-probe";
@@ -47,6 +62,13 @@ window.addEventListener("load", function () {
   document.body.appendChild(p);
 });
 </script>"""
+
+#: The first screen: a 1280 × 800 browser window (what Chromium gives the page inside it).
+WINDOW = (1280, 800)
+#: Printed pages of the synthetic report (2 cases, 4 figures) and of the quick report of
+#: every case, on A4 and on US Letter. The quick report measured 14 (A4) / 15 (Letter)
+#: pages when this bound was set (it was 45 / 49 before the layout of issue 12).
+SYNTHETIC_PAGES, QUICK_PAGES = 3, 20
 
 _INSTALL = ("headless Chromium not found: install it with `apt-get install chromium` "
             "(Debian/Ubuntu; .ci/run does this) to check the report in a real browser")
@@ -64,7 +86,7 @@ def _flags(profile: Path) -> list:
     return ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
             "--disable-background-networking", "--disable-component-update", "--disable-sync",
             "--disable-dev-shm-usage", f"--user-data-dir={profile}", "--virtual-time-budget=10000",
-            "--window-size=1280,2000"]
+            f"--window-size={WINDOW[0]},{WINDOW[1]}"]
 
 
 def _probe(html_path: Path, tmp_path: Path) -> dict:
@@ -84,15 +106,40 @@ def _probe(html_path: Path, tmp_path: Path) -> dict:
 
 
 def _assert_visible(probe: dict, n_checks: int, n_figures: int) -> None:
+    """Summary on the first screen, nothing wider than the window, every check row
+    present once, every figure decoded and laid out."""
     summary = probe["summary"]
-    assert summary is not None, "summary table (#summary-table) missing"
-    assert summary["rows"] == n_checks
-    assert summary["width"] > 100 and summary["height"] > 20 and summary["visibility"] == "visible"
+    assert summary is not None, "summary (#summary) missing"
+    assert summary["visibility"] == "visible" and summary["areas"] >= 1
+    assert summary["bottom"] <= probe["viewport"][1], f"summary ends at {summary['bottom']:.0f} px, below the " \
+        f"first screen ({probe['viewport'][1]} px)"
+    assert not probe["overflow"], f"elements wider than the {probe['viewport'][0]} px window: {probe['overflow'][:5]}"
+    assert probe["scroll_width"] <= probe["viewport"][0]
+    assert probe["checks"] == n_checks
     assert len(probe["imgs"]) == n_figures
     for i, img in enumerate(probe["imgs"]):
         assert img["complete"] and img["natural"] > 0, f"figure {i + 1} did not decode"
         assert img["width"] > 50 and img["height"] > 50, f"figure {i + 1} rendered at {img}"
         assert img["display"] != "none" and img["visibility"] == "visible"
+
+
+def _printed_pages(html_path: Path, tmp_path: Path, size: str) -> int:
+    """Pages of the report printed to PDF by Chromium on ``size`` paper (A4, letter)."""
+    page = html_path.read_text(encoding="utf-8")
+    copy = tmp_path / f"print_{size}.html"
+    copy.write_text(page.replace("</head>", f"<style>@page{{size:{size}}}</style></head>"), encoding="utf-8")
+    pdf = tmp_path / f"print_{size}.pdf"
+    cmd = [_chromium(), *_flags(tmp_path / f"profile-{size}"), "--no-pdf-header-footer",
+           f"--print-to-pdf={pdf}", copy.as_uri()]
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=180)
+    assert out.returncode == 0 and pdf.is_file(), out.stderr[-2000:]
+    return len(re.findall(rb"/Type\s*/Page[^s]", pdf.read_bytes()))
+
+
+def _assert_pages(html_path: Path, tmp_path: Path, bound: int) -> None:
+    for size in ("A4", "letter"):
+        pages = _printed_pages(html_path, tmp_path, size)
+        assert 1 <= pages <= bound, f"{pages} printed {size} pages, bound {bound}"
 
 
 def _synthetic_run(out: Path) -> runner.Run:
@@ -113,7 +160,11 @@ def _synthetic_run(out: Path) -> runner.Run:
             fig.savefig(case_dir / f"fig{j}.png", dpi=60)
             result.figures.append(Figure(str(case_dir / f"fig{j}.png"), f"{area} figure {j}"))
         result.checks += [check_close(f"{area} check {i}", 1.0 + 0.3 * (i == 2 and k == 1), 1.0, 0.1,
-                                      source="analytic", why="synthetic") for i in range(3)]
+                                      source="analytic", why="synthetic " + "long reason " * 30) for i in range(3)]
+        result.checks += sweep(f"{area} sweep", "N [px]", [(n, check_close(f"{area} at N = {n}", 1e-3 / n, 0, 1e-4,
+                                                                           source="s", why="w")) for n in (8, 16, 32)])
+        result.tables.append(("a wide table", [f"column {j}" for j in range(30)], [[1.23456789e-10] * 30]))
+        result.notes.append("plan:\n" + "x" * 3000)  # one unbreakable long line
         cases.append(runner.CaseRun(f"case{k}", result, 0.1, case_dir))
     return runner.Run(tuple(cases), True, out, 0.2, runner.environment(True))
 
@@ -123,7 +174,8 @@ def test_synthetic_report_summary_and_figures_visible_in_chromium(tmp_path):
     _chromium()
     run = _synthetic_run(tmp_path / "report")
     html_path, _ = report.write_report(run)
-    _assert_visible(_probe(html_path, tmp_path), n_checks=6, n_figures=4)
+    _assert_visible(_probe(html_path, tmp_path), n_checks=12, n_figures=6)  # 4 case figures + 2 sweeps
+    _assert_pages(html_path, tmp_path, SYNTHETIC_PAGES)
 
 
 def test_report_screenshot_is_not_blank(tmp_path):
@@ -138,13 +190,15 @@ def test_report_screenshot_is_not_blank(tmp_path):
     out = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert out.returncode == 0 and shot.is_file(), out.stderr[-2000:]
     pixels = imread(shot)
-    assert pixels.shape[0] >= 1000 and pixels[..., :3].std() > 0.05
+    assert pixels.shape[:2] == (WINDOW[1], WINDOW[0]) and pixels[..., :3].std() > 0.05
 
 
 def _check_existing(html_path: Path, tmp_path: Path) -> None:
     data = json.loads((html_path.parent / report.RESULTS_NAME).read_text())
-    n_figures = sum(len(c["figures"]) for c in data["cases"])
-    _assert_visible(_probe(html_path, tmp_path), data["n_checks"], n_figures)
+    n_sweeps = sum(len({k["sweep"] for k in c["checks"] if k.get("sweep")}) for c in data["cases"])
+    n_figures = sum(len(c["figures"]) for c in data["cases"]) + n_sweeps
+    _assert_visible(_probe(html_path, tmp_path), data["n_checks"] + data.get("n_notes", 0), n_figures)
+    _assert_pages(html_path, tmp_path, QUICK_PAGES)
 
 
 @pytest.mark.skipif(not os.environ.get("LIGHTSAIL_REPORT"),
