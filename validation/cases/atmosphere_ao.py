@@ -8,7 +8,7 @@ import numpy as np
 
 from atmosphere import ao, screens, segments, zernike
 from atmosphere.spectra import phase_psd
-from validation.framework import CaseResult, Figure, check_bound, check_close
+from validation.framework import CaseResult, Figure, check_close, sweep
 
 AREA = "Atmosphere"
 TITLE = "AO residuals: Noll modes, Strehl, segment-lattice statistics"
@@ -36,7 +36,7 @@ def _noll_section(result, quick):
     D, r0 = 1.0, 0.1
     X, Y = x * D / 2, y * D / 2
     phase = ao.point_screens(X, Y, r0, np.random.default_rng([51, int(quick)]), count)
-    rows = []
+    rows, quads, draws = [], [], []
     for J in JS:
         res = zernike.remove_modes(phase, X, Y, D / 2, J, weights=w)
         v = np.sum(w * res**2, axis=-1) / w.sum() / (D / r0) ** (5 / 3)
@@ -45,13 +45,16 @@ def _noll_section(result, quick):
         quad = zernike.residual_quadrature(J, D, lambda f: phase_psd(f, r0)) / (D / r0) ** (5 / 3)
         rows.append([J, f"{exact:.5f}", str(printed), f"{100 * (printed / exact - 1):+.2f} %",
                      f"{mean:.5f} ± {se:.5f}", f"{100 * (mean / exact - 1):+.2f} %"])
-        result.checks.append(check_close(f"Δ_{J}: Gamma-function closed form vs direct spectral quadrature",
-                                         quad, exact, 1e-7, kind="rel", source="Noll (1976) eqs. (8), (13)",
-                                         why="quadrature accurate to ~1e-9"))
-        result.checks.append(check_close(
+        quads.append((J, check_close(f"Δ_{J}: Gamma-function closed form vs direct spectral quadrature",
+                                     quad, exact, 1e-7, kind="rel", source="Noll (1976) eqs. (8), (13)",
+                                     why="quadrature accurate to ~1e-9")))
+        draws.append((J, check_close(
             f"Δ_{J}: {count} exact Kolmogorov screens ({n}-px pupil, D/r0 = 10) vs exact", mean, exact,
             Z * se + 0.008 * exact, source=NOLL,
-            why=SE_WHY + " + 0.8 % sampled-pupil bias (exact expectation of the estimator: < 0.7 % at 24 px)"))
+            why=SE_WHY + " + 0.8 % sampled-pupil bias (exact expectation of the estimator: < 0.7 % at 24 px)")))
+    result.checks += sweep("Noll residual Δ_J: closed form vs direct spectral quadrature", "modes removed J", quads)
+    result.checks += sweep(f"Noll residual Δ_J: {count} seeded Kolmogorov screens vs the closed form",
+                           "modes removed J", draws)
     result.tables.append(("Residual variance after J Noll modes, Δ_J / (D/r0)^(5/3): exact vs Noll's Table IV "
                           "vs seeded screens (mean ± SE)",
                           ["J", "exact", "Noll printed", "printed/exact − 1", "measured", "measured/exact − 1"], rows))
@@ -76,20 +79,23 @@ def _strehl_section(result, out_dir):
     S = np.array([ao.numerical_strehl(s * base, A, pad=4) for s in sigmas])
     p = base[sel] - base[sel].mean()
     kappa = np.mean(p**4) / np.mean(p**2) ** 2
+    points = []
     for s, val in zip(sigmas, S):
         if s <= 0.3:
-            result.checks.append(check_close(
+            points.append((s, check_close(
                 f"numerical Strehl vs exp(−σ²), tilt-removed Kolmogorov phase, σ = {s:.3f} rad", val,
                 math.exp(-s * s), abs(kappa - 3) * s**4 / 12 + 0.2 * s**6,
                 source="Maréchal; Mahajan JOSA 73, 860 (1983): S = e^(−σ²) + (κ−3)σ⁴/12 + O(σ⁶)",
-                why=f"4th-order Taylor difference for this phase's kurtosis κ = {kappa:.3f}, plus an O(σ⁶) bound"))
+                why=f"4th-order Taylor difference for this phase's kurtosis κ = {kappa:.3f}, plus an O(σ⁶) bound")))
+    result.checks += sweep("numerical Strehl vs Maréchal exp(−σ²) with the kurtosis term", "phase rms σ [rad]",
+                           points)
     result.tables.append(("Numerical Strehl vs Maréchal (one tilt-removed Kolmogorov phase, 32-px pupil, pad 4)",
                           ["σ [rad]", "numerical S", "exp(−σ²)", "S − exp(−σ²)", "(κ−3)σ⁴/12"],
                           [[f"{s:.3f}", f"{v:.6f}", f"{math.exp(-s * s):.6f}", f"{v - math.exp(-s * s):+.2e}",
                             f"{(kappa - 3) * s**4 / 12:+.2e}"] for s, v in zip(sigmas, S) if 0.05 <= s <= 0.6]))
     fig = _strehl_figure(sigmas, S, kappa)
     path = out_dir / "strehl_vs_marechal.png"
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=150)
     result.figures.append(Figure(str(path), (
         "Numerical Strehl (peak of the 4×-padded FFT far field) of one tilt-removed Kolmogorov phase scaled to "
         "rms σ, against Maréchal exp(−σ²). Lower panel: |S − exp(−σ²)| follows the σ⁴ line (κ−3)σ⁴/12 set "
@@ -147,15 +153,16 @@ def _segment_section(result, out_dir, quick):
         m, e = v.mean(0), v.std(0, ddof=1) / math.sqrt(len(v))
         meas[label] = (m, e)
         ref_all, src = expect[label]
-        for d, mm, ee, ref in zip(dists, m, e, ref_all):
-            result.checks.append(check_close(
-                f"segment piston D_p at {d / s:.3f} pitches: {label} vs its exact expectation", mm, ref, Z * ee,
-                source=src + ", von Kármán L0 = 10 m", why=SE_WHY, unit="rad²"))
-    for d, ref, ex in zip(dists, model, screen_exact):
-        result.checks.append(check_close(
+        result.checks += sweep(f"segment piston D_p, {label} vs its exact expectation", "separation d / pitch", [
+            (d / s, check_close(f"segment piston D_p at {d / s:.3f} pitches: {label} vs its exact expectation", mm,
+                                ref, Z * ee, source=src + ", von Kármán L0 = 10 m", why=SE_WHY, unit="rad²"))
+            for d, mm, ee, ref in zip(dists, m, e, ref_all)])
+    result.checks += sweep("exact screen-piston expectation / hexagon quadrature", "separation d / pitch", [
+        (d / s, check_close(
             f"exact screen-piston expectation / hexagon quadrature at {d / s:.3f} pitches", ex / ref, 1.0, 5e-3,
             source="expected_filtered_covariance vs piston_structure_function (independent quadratures)",
             why="pixelised hexagons and no power above Nyquist: derived 0.997-0.999; no sampling error"))
+        for d, ref, ex in zip(dists, model, screen_exact)])
     (ms, es), (mq, eq) = meas["r0-resolved screens"], meas["lattice draws"]
     result.tables.append(("Segment piston D_p: measured / model ± SE (19 hexagons, von Kármán L0 = 10 m)",
                           ["d / pitch", "model [rad²]", "screens: exact / model", "r0-resolved screens",
@@ -174,7 +181,7 @@ def _segment_section(result, out_dir, quick):
                         "(tests/atmosphere/test_segments.py).")
     fig = _segment_figure(dists / s, model, meas, s, r0, L0)
     path = out_dir / "segment_piston_structure_function.png"
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=150)
     result.figures.append(Figure(str(path), (
         f"Segment-piston structure function for 19 hexagonal segments (s = {s * 100:.0f} cm flat-to-flat, "
         f"r0 = {r0 * 100:.1f} cm, L0 = {L0:g} m): hexagon-filter quadrature (line), pistons averaged from "
@@ -217,8 +224,19 @@ def _eta_section(result, quick):
     c = segments.hexagonal_lattice(rings, s)
     e = segments.segment_errors(c, s, r0, L0, np.random.default_rng(55), wavelength=lam,
                                 piston_noise=10e-9, tilt_noise=0.2e-6)
-    result.checks.append(check_bound("η_a estimate of the example lies in (0, 1]", e.eta_a, 1.0,
-                                     source="coherent fraction exp(−σ²) <= 1", why="sanity bound"))
+    # η_a against its expectation from the AO noise rms, computed here: piston k²σ_p², tilt per
+    # axis k²σ_θ² <x²> with <x²> = 5 s²/72 over a regular hexagon of flat-to-flat s; the one
+    # draw's mean over K segments has per-segment variance 2a² + 4b² (Gaussian squares)
+    k = 2 * math.pi / lam
+    a_p, b_t = (k * 10e-9) ** 2, (k * 0.2e-6) ** 2 * 5 * s * s / 72
+    sd = math.sqrt((2 * a_p**2 + 4 * b_t**2) / len(c))
+    expect = math.exp(-segments.intrasegment_variance(s, r0, 3, shape="hexagon") - (a_p + 2 * b_t))
+    result.checks.append(check_close(
+        f"η_a of the example ({len(c)} segments) vs exp(−σ²_intra − k²σ_p² − 2k²σ_θ² 5s²/72)", e.eta_a, expect,
+        Z * sd * expect, source="extended Maréchal; AO noise variance from the piston rms and the hexagon's second "
+        "moment <x²> = 5 s²/72 (regular hexagon), σ²_intra by hexagon quadrature",
+        why=f"4 standard deviations of one draw's mean noise variance over {len(c)} segments "
+            "(Gaussian: var p² = 2σ⁴)"))
     result.notes.append(f"Example, {len(c)} segments of {s * 100:.0f} cm (array {2 * rings * s:.1f} m across), "
                         f"r0 = {r0 * 100:.0f} cm, L0 = {L0:g} m, AO piston error 10 nm rms, tilt error 0.2 µrad rms: "
                         f"σ²_intra = {e.intra_variance:.3f} rad², σ²_segments = {e.segment_phase_variance:.3f} rad², "

@@ -122,6 +122,59 @@ def _checks(r: dict) -> list:
     ]
 
 
+def _slepian_svd(c: float, n: int = 96) -> float:
+    """lambda_0(c) computed apart from waveoptics.prolate: the square of the largest
+    singular value of the order-0 finite Hankel transform (F g)(u) = c int_0^1 J0(c u u') g(u') u' du'
+    on Gauss-Legendre nodes (Slepian 1964: the concentration kernel is F^2)."""
+    from numpy.polynomial.legendre import leggauss
+    from scipy.special import j0
+
+    x, w = leggauss(n)
+    u, w = (x + 1) / 2, w / 2
+    s = np.sqrt(w * u)
+    return float(np.linalg.svd(s[:, None] * c * j0(c * np.outer(u, u)) * s[None, :], compute_uv=False)[0] ** 2)
+
+
+def _parkin_as_printed(alpha: float) -> float:
+    """Seed eqs. (3)-(6) transcribed as printed (b = e^{alpha^2}, no rearrangement), apart
+    from waveoptics.closed_form: eta1 = ((alpha^4/2 + sqrt(alpha^8/4 - alpha^4 b + (b - 1)^2))/b)^2
+    above the branch switch 1.21748051194181, eta2 = (alpha^2/2 - alpha^6/32 + 7 alpha^10/4608)^2 below."""
+    x = alpha * alpha
+    if alpha > 1.21748051194181:
+        b = math.exp(x)
+        return ((x * x / 2 + math.sqrt(x**4 / 4 - x * x * b + (b - 1) ** 2)) / b) ** 2
+    return (x / 2 - x**3 / 32 + 7 * x**5 / 4608) ** 2
+
+
+def _headline_checks() -> list:
+    """eta at 4e9 m, the distances the README quotes, each against a reference computed here."""
+    from scipy.special import j0, j1
+    from waveoptics.closed_form import parkin_efficiency
+    from waveoptics.efficiency import transfer_efficiency
+    from waveoptics.prolate import prolate_concentration
+
+    z = 4e9
+    alpha = math.sqrt(math.pi * GEOM["sail_diameter"] * GEOM["aperture_diameter"] / (4 * GEOM["wavelength"] * z))
+    v = 2 * alpha * alpha  # k a b / z
+    uni = transfer_efficiency(z, **GEOM)
+    return [
+        check_close("eta at 4e9 m, focused uniform beam (Hankel quadrature) vs Airy encircled energy", uni.eta,
+                    1 - j0(v) ** 2 - j1(v) ** 2, 1e-12, source="Born & Wolf §8.5.2: 1 - J0^2(v) - J1^2(v), "
+                    f"v = k a b/z = {v:.4f}", why="the quadrature converges to rounding (N vs 2N < 1e-14)",
+                    headline="η_b(4e9 m), uniform focused beam (README 0.81)"),
+        check_close("eta at 4e9 m, Parkin's closed form as printed vs seed eqs. (3)-(6) transcribed here",
+                    parkin_efficiency(z, GEOM["wavelength"], GEOM["sail_diameter"], GEOM["aperture_diameter"]),
+                    _parkin_as_printed(alpha), 1e-12, source=_SEED + f"; alpha = {alpha:.5f} (eta2 branch)",
+                    why="the same polynomial evaluated two ways: rounding only",
+                    headline="η_b(4e9 m), Parkin's closed form as printed (README 0.42)"),
+        check_close("Slepian bound lambda_0(2 alpha^2) at 4e9 m: waveoptics.prolate vs SVD of the finite "
+                    "Hankel transform", prolate_concentration(v).eigenvalue, _slepian_svd(v), 1e-12,
+                    source="Slepian, BSTJ 43, 3009 (1964): lambda_0 = largest eigenvalue of F^2",
+                    why="both quadratures converge exponentially (entire kernel): 96 vs 192 nodes agree to 1e-14",
+                    headline="best possible η_b(4e9 m), Slepian bound (README 0.88)"),
+    ]
+
+
 def _cross_check_2d(quick: bool) -> tuple:
     """2-D engine (sampled aperture through waveoptics.plan) vs the Hankel path."""
     from waveoptics.efficiency import transfer_efficiency, transfer_efficiency_2d
@@ -139,8 +192,9 @@ def _cross_check_2d(quick: bool) -> tuple:
             rows.append([f"{z:.3g}", label, f"{one.eta:.8f}", f"{two.eta:.8f}", f"{two.eta - one.eta:+.2e}",
                          f"{two.eta_error:.1e}", "+".join(s["kind"] for s in two.plan["steps"])])
     check = check_close(f"2-D engine ({n}^2, Richardson from {n // 2}^2) vs 1-D Hankel, max |eta diff|",
-                        worst, 0.0, 1e-5, source="independent methods: waveoptics.plan + apertures vs "
-                        "waveoptics.hankel", why="issue 3: agreement < 1e-5 absolute where both apply")
+                        worst, 0.0, 2e-6, source="independent methods: waveoptics.plan + apertures vs "
+                        "waveoptics.hankel", why="the sampled aperture's rim converges as (dx/D)² = 1e-6 at "
+                        "n = 1024 and Richardson from 512² removes the leading term: measured 5.5e-7")
     table = ("2-D engine vs Hankel path (focused on the sail)",
              ["z [m]", "beam", "eta Hankel", "eta 2-D", "2-D - Hankel", "2-D error est.", "plan"], rows)
     return check, table
@@ -177,7 +231,7 @@ def _plot(r: dict, path: Path) -> Path:
     bx.set_ylabel("closed form / numerical")
     bx.legend(fontsize=7)
     bx.grid(alpha=0.3, which="both")
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=150)
     return path
 
 
@@ -240,7 +294,7 @@ def run(out_dir: Path, quick: bool) -> CaseResult:
     alphas = np.geomspace(0.3, 6.0, 16 if quick else 60)
     r = _rows(alphas)
     res = CaseResult(AREA, TITLE)
-    res.checks += _checks(r)
+    res.checks += _checks(r) + _headline_checks()
     png = _plot(r, out_dir / "efficiency_vs_alpha.png")
     res.figures.append(Figure(str(png), "eta vs Parkin's alpha: the printed closed form (black) sits a "
                               "factor 4 below every focused beam at small alpha and meets the numerical "

@@ -6,7 +6,7 @@ tolerance here: timings depend on the machine and its load. The only checks are
 sanity checks that each benchmark ran and timed something, and that every time is
 finite and positive (rows with ``seconds`` None/NaN are information rows, e.g. the
 accuracy a benchmark reports beside its timings).
-Goals from the issues are shown beside the measured numbers as information.
+Speed goals of the project are shown beside the measured numbers as information.
 """
 
 import importlib
@@ -23,17 +23,17 @@ __all__ = ["AREA", "TITLE", "run", "GOALS"]
 AREA = "Performance"
 TITLE = "Benchmark timings and ratios (measured on this machine at this time)"
 
-#: Goals stated in the issues, matched by a word in the benchmark's module name.
+#: Speed goals, matched by a word in the benchmark's module name.
 GOALS = {
-    "prop": "issue 2: one vacuum step ≤ 1.3× a pyfftw FFT pair unpadded, ≤ 4.6× 2×-padded; "
+    "prop": "one vacuum step ≤ 1.3× a pyfftw FFT pair unpadded, ≤ 4.6× 2×-padded; "
             "≥ 2× faster than the fastest accurate peer",
-    "eff": "issue 3: 64-distance η table < 1 s (circular symmetry), < 20 s for a 1024² "
+    "eff": "64-distance η table < 1 s (circular symmetry), < 20 s for a 1024² "
            "hexagonal-segmented aperture on 2 cores",
-    "launch": "issue 4: 600 s Table 3 launch with closed-form η < 0.2 s; default "
+    "launch": "600 s Table 3 launch with closed-form η < 0.2 s; default "
               "`lightsail launch` < 60 s on 2 cores",
-    "kinem": "issue 4: 600 s Table 3 launch with closed-form η < 0.2 s",
-    "screen": "issue 5: 2048² screen with subharmonics ≤ 2× one 2048² pyfftw FFT pair + draws",
-    "atmos": "issue 5: 2048² screen with subharmonics ≤ 2× one 2048² pyfftw FFT pair + draws",
+    "kinem": "600 s Table 3 launch with closed-form η < 0.2 s",
+    "screen": "2048² screen with subharmonics ≤ 2× one 2048² pyfftw FFT pair + draws",
+    "atmos": "2048² screen with subharmonics ≤ 2× one 2048² pyfftw FFT pair + draws",
 }
 
 
@@ -109,14 +109,14 @@ def _figure(out_dir: Path, bars: list) -> Figure:
     ax.legend(loc="lower right", fontsize=8)
     ax.grid(axis="x", which="both", alpha=0.3)
     path = out_dir / "benchmark_times.png"
-    fig.savefig(path, dpi=90)
+    fig.savefig(path, dpi=150)
     return Figure(str(path), "Wall-clock time of each benchmark row (log scale, one colour per benchmark). "
                              "Compare bars within one benchmark, as the ratio columns of the tables do; "
                              "absolute times depend on this machine and its load at the time of the run.")
 
 
 def run(out_dir: Path, quick: bool) -> CaseResult:
-    """Run every benchmark present; table their rows with the issues' goals."""
+    """Run every benchmark present; table their rows with the speed goals."""
     out_dir = Path(out_dir)
     env = environment(quick)
     result = CaseResult(AREA, TITLE, meta={"cpu_model": env["cpu_model"], "cores_available":

@@ -26,6 +26,7 @@ __all__ = ["AREA", "TITLE", "run"]
 
 LAM = 1.06e-6
 BORN_WOLF = "Born & Wolf, Principles of Optics §8.5.2: EE = 1 − J0²(v) − J1²(v)"
+D = "a refusal is a yes/no decision (no tolerance); "
 
 
 def _refused(call) -> SamplingError | None:
@@ -51,7 +52,8 @@ def _aliasing(result: CaseResult):
     result.checks.append(check_close("focused 4 km disk, N = 34, 2.03 m window: refused (alias-free period "
                                      "λz/dx = 0.83 m)", float(err is not None), 1.0, 0.0,
                                      source="Poisson summation of the sampled Fresnel sum: period λz/dx",
-                                     why="a window wider than the period folds neighbouring orders into it"))
+                                     why=D + "a window wider than the period folds neighbouring orders into it, "
+                                         "which here would give η = 4.90 > 1"))
     n = 4 * math.ceil(2 * (err.suggestion["n"] if err is not None else 84) / 4)  # n/2 holds the suggestion
     v = 2 * math.pi / LAM * (d / 2) * 1.0 / z
     ref = 1 - special.j0(v) ** 2 - special.j1(v) ** 2
@@ -71,7 +73,8 @@ def _rim(result: CaseResult):
     result.checks.append(check_close("collimated 4 km disk at 1.9e8 m on an 8 m grid: refused (rim waves need "
                                      "dx <= λz/(D1 + D2) = 0.050 m)", float(err is not None), 1.0, 0.0,
                                      source="Schmidt 2010 §9.1 constraint 1",
-                                     why="the 8 m grid carried on-axis 1.000 I0 instead of 3.993 I0"))
+                                     why=D + "at dx = 8 m the rim waves alias away and the axis would carry "
+                                         "1.000 I0 instead of 3.993 I0"))
     g = Grid(256, 2.2 * a / 256)
     src = Field(circular(g, 2 * a), g, LAM)
     plan = plan_for_field(src, z, window=2e-3)
@@ -89,7 +92,8 @@ def _rim(result: CaseResult):
     result.checks.append(check_close("2-D η, collimated 4 km beam at 1e10 m, n = 1024: refused with the n that "
                                      "carries the rim waves", float(two_d is not None), 1.0, 0.0,
                                      source="Schmidt 2010 §9.1 constraint 1",
-                                     why="it printed 2.49e-7 ± 4e-10 against the Hankel 6.06e-7"))
+                                     why=D + "without the rim waves η comes out 2.49e-7 against the Hankel "
+                                         "path's 6.06e-7"))
 
 
 def _unresolved(result: CaseResult):
@@ -101,7 +105,8 @@ def _unresolved(result: CaseResult):
         err = e
     result.checks.append(check_close("Gaussian w0 = 1 mm on a 1 m grid: refused", float(err is not None), 1.0, 0.0,
                                      source="Poisson summation: sampled power error 4 exp(−π² w0²/(2 dx²))",
-                                     why="it carried 636,620 W of the requested 1 W"))
+                                     why=D + "w0 = dx/1000 puts the whole Gaussian in one sample: "
+                                         "636,620 W instead of 1 W"))
     f = sources.gaussian(Grid(64, 0.5e-3), 1.064e-6, w0=1e-3)
     result.checks.append(check_close("the same beam at the suggested dx = w0/2: power [W]", f.power, 1.0, 2e-8,
                                      kind="rel", source="Siegman, Lasers §17.1 (TEM00 normalised to P)",
@@ -116,7 +121,8 @@ def _default_window(result: CaseResult):
     prop = execute(plan_for_field(src, 10 * zr), src)
     result.checks.append(check_bound("Gaussian at 10 z_R, default window: lost fraction", prop.lost_fraction, 1e-9,
                                      source="window |M| D1 + 2λz f_max holds 1 − 1e-12 of a Gaussian",
-                                     why="the source window lost 0.521 of the power"))
+                                     why="the window |M| D1 + 2λz f_max holds the Gaussian to 1e-12 of its "
+                                         "power; the source-sized window would lose 0.521 of it at 10 z_R"))
 
 
 def _piston(result: CaseResult):
@@ -129,8 +135,9 @@ def _piston(result: CaseResult):
     result.checks.append(check_bound("85 segments, 80 nm rms piston, n = 256: |η − reference| / reported error",
                                      abs(res.eta - ref) / res.eta_error, 1.0,
                                      source="Fraunhofer sum of analytic hexagon transforms (Lee & Mittra 1983)",
-                                     why="shared pixels hold both pistons by coverage; the O(dx) error was "
-                                         "3.5x the estimate"))
+                                     why="the 2-D η must lie within its own reported error: shared pixels "
+                                         "hold both pistons by coverage, so the O(dx) piston-boundary error is in "
+                                         "the n vs n/2 estimate"))
     err = _refused(lambda: transfer_efficiency_2d(1e7, wavelength=lam, sail_diameter=2.0, aperture_diameter=4000.0,
                                                   n=64, n_out=3120))
     ok = err is not None and err.suggestion is not None
@@ -141,7 +148,9 @@ def _piston(result: CaseResult):
         ok = abs(res.eta - hankel.eta) <= res.eta_error
     result.checks.append(check_close("n = 64 at 1e7 m: refused naming an n whose η (and n/2) is accepted and "
                                      "within its error of the Hankel path", float(ok), 1.0, 0.0,
-                                     source="Hankel path, Goodman eq. 4-17", why="it failed on the internal n/2"))
+                                     source="Hankel path, Goodman eq. 4-17",
+                                     why=D + "the suggested n must itself pass, including the n/2 run behind its "
+                                         "error estimate"))
 
 
 def _periodic(result: CaseResult):

@@ -100,11 +100,24 @@ def _separation(s, tr, notes: list) -> tuple:
                  f"30 s) or {sep1['paper_separation_at_arrival_m'] * 1e9:.4g} nm (light arriving at 30 s): 30 s is "
                  "very conservative for any filter or linewidth below ~50 nm.")
     check = check_close("Δλ of the light reflected at t = 30 s (the paper's implied separation)", paper, ref,
-                        1e-6, kind="rel", unit="m",
+                        1e-7, kind="rel", unit="m",
                         source="kinematics.constant_eta_time (closed form t(β), η = 1: Parkin's η is 1 to < 1e-9 "
                                "before 30 s) solved for β(30 s)", why="linear interpolation of the 0.5 s output "
                                                                       "in a nearly linear β(t): < 1e-7")
-    return [check], sep1, t_paper
+    from validation.cases._reference import parkin_eta, seed_launch
+
+    b_sep = 1e-9 / (2 * s.wavelength + 1e-9)  # Δλ = 2βλ/(1 − β) = 1 nm
+    _, hits = seed_launch(s, lambda z: parkin_eta(z, s.wavelength, s.sail_diameter, s.aperture_diameter), 5.0,
+                          events=[lambda t, y: y[1] - b_sep])
+    t_ref = hits[0][1] if hits else math.nan
+    sep_check = check_close("time at which Δλ reaches 1 nm at the sail", sep1["t_separation_s"], t_ref, 1e-7,
+                            kind="rel", unit="s",
+                            source="seed eqs. 7–12 integrated in (z, β) by scipy Radau (validation.cases._reference) "
+                                   "to the event β = Δλ/(2λ + Δλ)",
+                            why="the library interpolates β(t) linearly between 0.5 s outputs; β(t) is linear to "
+                                "~1e-8 over 0.5 s this early (η_b = 1, β ~ 5e-4): measured 1.3e-8",
+                            headline="1 nm separation time at the sail (README 0.58 s)")
+    return [check, sep_check], sep1, t_paper
 
 
 def _limits(s, quick: bool) -> list:

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 from scipy import special
 
-from validation.framework import CaseResult, Figure, check_bound, check_close
+from validation.framework import CaseResult, Figure, check_bound, check_close, regression_note, sweep
 
 __all__ = ["AREA", "TITLE", "run"]
 
@@ -112,12 +112,12 @@ def _scintillation_checks(rows) -> list:
     out = []
     for r in rows:
         tol = 3 * r["se"] + 0.5 * r["grid"] ** 2
-        out.append(check_close(f"σ_I² behind a thin screen, L = {r['L']:g} m (plane wave, r0 = {r['r0'] * 100:g} cm, "
+        out.append((r["L"], check_close(f"σ_I² behind a thin screen, L = {r['L']:g} m (plane wave, r0 = {r['r0'] * 100:g} cm, "
                                "N = 256, 5 mm)", r["mean"], r["grid"], tol,
                                source=_RYTOV + ", on the screen's FFT lattice",
                                why=f"3 standard errors over {r['count']} seeded realisations + σ_I⁴/2, the next "
-                                   "(log-normal) order exp(σ²) − 1 − σ²"))
-    return out
+                                   "(log-normal) order exp(σ²) − 1 − σ²")))
+    return sweep("σ_I² behind one thin screen vs first-order Rytov on the grid's lattice", "distance L [m]", out)
 
 
 def _plot_scintillation(rows, path: Path) -> Path:
@@ -140,7 +140,7 @@ def _plot_scintillation(rows, path: Path) -> Path:
     ax2.set_xlabel("distance L from screen to observation plane [m]")
     ax2.set_ylabel("split-step / theory")
     ax2.grid(alpha=0.3, which="both")
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=150)
     return path
 
 
@@ -160,7 +160,9 @@ def _piston_strehl(variances, draws: int, seed: int) -> list:
         s = np.array([fs.efficiency(piston=rng.normal(0, sd, K))[1] / on0 for _ in range(draws)])
         rows.append(dict(variance=v, mean=float(s.mean()), se=float(s.std(ddof=1) / math.sqrt(draws)),
                          expect=U.piston_strehl_expectation(v, a),
-                         limit=math.exp(-v) + (1 - math.exp(-v)) / K, K=K, draws=draws))
+                         limit=math.exp(-v) + (1 - math.exp(-v)) / K, K=K, draws=draws,
+                         area_ratio=float(np.sum(a**2) / np.sum(a) ** 2 * K),
+                         area_spread=(float(a.min() / a.mean() - 1), float(a.max() / a.mean() - 1))))
     return rows
 
 
@@ -249,7 +251,7 @@ def _plot_eta(rows, path: Path) -> Path:
     ax2.set_ylim(0, 1.02)
     ax2.grid(alpha=0.3, which="both")
     ax2.legend(fontsize=8)
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=150)
     return path
 
 
@@ -269,7 +271,7 @@ def _plot_piston(rows, path: Path) -> Path:
     ax.set_ylabel("mean on-axis Strehl")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=150)
     return path
 
 
@@ -320,14 +322,19 @@ def run(out_dir: Path, quick: bool) -> CaseResult:
                      "exp(iφ) ≈ 1 + iφ on the sampled lattice is what fails (the deficit shrinks to < 1 % at "
                      "r0 = 20 cm and is within the standard error at 40 cm).")
     pist = _piston_strehl((0.5, 2.0) if quick else (0.1, 0.5, 1.0, 2.0, 4.0), 80 if quick else 400, 77)
-    for r in pist:
-        res.checks.append(check_close(f"mean on-axis Strehl, K = {r['K']} segments, independent pistons σ² = "
-                                      f"{r['variance']:g} rad²", r["mean"], r["expect"], 3 * r["se"],
-                                      source=_TROY + "; e^(−σ²) + (1 − e^(−σ²)) Σa²/(Σa)²",
-                                      why=f"3 standard errors over {r['draws']} seeded draws"))
-        res.checks.append(check_close(f"Σa²/(Σa)² term vs 1/K at σ² = {r['variance']:g}", r["expect"], r["limit"],
-                                      1e-3, source="equal segment areas (exact pixel coverage)",
-                                      why="pixelised segments differ in sampled area by < 0.1 %"))
+    res.checks += sweep(f"mean on-axis Strehl, K = {pist[0]['K']} segments, independent pistons", "piston variance "
+                        "σ² [rad²]", [(r["variance"], check_close(
+                            f"mean on-axis Strehl, K = {r['K']} segments, independent pistons σ² = "
+                            f"{r['variance']:g} rad²", r["mean"], r["expect"], 3 * r["se"],
+                            source=_TROY + "; e^(−σ²) + (1 − e^(−σ²)) Σa²/(Σa)²",
+                            why=f"3 standard errors over {r['draws']} seeded draws")) for r in pist])
+    lo, hi = pist[0]["area_spread"]
+    res.checks.append(regression_note(
+        f"K Σa²/(Σa)² of the {pist[0]['K']} pixelised segments (1 for equal areas)", pist[0]["area_ratio"],
+        reference=1.0, source="sampled segment areas a_j of the 96-px aperture",
+        why=f"a property of the sampled geometry, not of a computation: the areas differ by {lo * 100:+.1f} % to "
+            f"{hi * 100:+.1f} % from their mean, which enters Σa²/(Σa)² at second order; the expectation above "
+            "uses the actual a_j"))
     res.figures.append(Figure(str(_plot_piston(pist, out_dir / "uplink_piston_strehl.png")),
                               "Mean on-axis Strehl of a 19-segment aperture with independent Gaussian segment "
                               "pistons: points on the solid curve; the halo term (1 − e^(−σ²))/K lifts it above "
@@ -339,14 +346,13 @@ def run(out_dir: Path, quick: bool) -> CaseResult:
                                   why=f"3 standard errors over {cor['draws']} seeded draws", unit="W/W"))
     eta_rows = _launch_eta(((400.0, 256), (200.0, 256)) if quick else ((400.0, 256), (200.0, 256), (100.0, 512)),
                            3 if quick else 8, 4242)
-    for r in eta_rows:
-        e = r["res"]
-        res.checks.append(check_bound(f"η_a lattice factor ≥ coherent fraction, s = {r['s']:g} m "
-                                      f"({e.n_segments} segments)", e.lattice_ratio + 3 * e.lattice_ratio_error,
-                                      e.marechal_ratio, upper=False,
-                                      source="the halo of uncorrelated residuals adds power: <η>/η_vac >= e^(−σ²) "
-                                             "(Troy & Chanan 2003)",
-                                      why="3 standard errors of the mean ratio"))
+    res.checks += sweep("η_a lattice factor ≥ coherent fraction e^(−σ²)", "segment size s [m]", [
+        (r["s"], check_bound(f"η_a lattice factor ≥ coherent fraction, s = {r['s']:g} m "
+                             f"({r['res'].n_segments} segments)", r["res"].lattice_ratio + 3 * r["res"].lattice_ratio_error,
+                             r["res"].marechal_ratio, upper=False,
+                             source="the halo of uncorrelated residuals adds power: <η>/η_vac >= e^(−σ²) "
+                                    "(Troy & Chanan 2003)",
+                             why="3 standard errors of the mean ratio")) for r in eta_rows])
     lp = _launch_piston_check(6 if quick else 20, 4343, 128 if quick else 256)
     res.checks.append(check_close(f"η_atm/η_vac, 4 km aperture, {lp['K']} segments of 400 m, white piston noise λ/8",
                                   lp["ratio"], lp["expect"], 3 * lp["se"],
