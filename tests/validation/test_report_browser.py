@@ -66,9 +66,10 @@ window.addEventListener("load", function () {
 #: The first screen: a 1280 × 800 browser window (what Chromium gives the page inside it).
 WINDOW = (1280, 800)
 #: Printed pages of the synthetic report (2 cases, 4 figures) and of the quick report of
-#: every case, on A4 and on US Letter. The quick report measured 14 (A4) / 15 (Letter)
-#: pages when this bound was set (it was 45 / 49 before the layout of issue 12).
-SYNTHETIC_PAGES, QUICK_PAGES = 3, 20
+#: every case, on A4 and on US Letter. The quick report of 10 cases (208 checks, 27 sweeps)
+#: measured 20 pages on both when this bound was set (45 A4 / 49 Letter before the
+#: layout of issue 12); the margin leaves room for one or two more cases.
+SYNTHETIC_PAGES, QUICK_PAGES = 3, 24
 
 _INSTALL = ("headless Chromium not found: install it with `apt-get install chromium` "
             "(Debian/Ubuntu; .ci/run does this) to check the report in a real browser")
