@@ -9,7 +9,10 @@ netCDF / zarr), :mod:`~lightsail.studies.engine` (Dask client, tasks, progress),
 cost), :mod:`~lightsail.studies.figures`.
 """
 
+from lightsail.studies.cost import CostModel
+from lightsail.studies.montecarlo import montecarlo
+from lightsail.studies.optimize import optimize
 from lightsail.studies.sweep import sweep
 from lightsail.studies.work import LaunchSpec, SegmentErrorModel, run_point
 
-__all__ = ["sweep", "run_point", "LaunchSpec", "SegmentErrorModel"]
+__all__ = ["sweep", "montecarlo", "optimize", "run_point", "LaunchSpec", "SegmentErrorModel", "CostModel"]
