@@ -32,6 +32,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--maxiter", type=int, default=60, help="differential-evolution generations at most")
     parser.add_argument("--tol", type=float, default=1e-4, help="relative convergence tolerance (scipy's tol)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the optimiser's population")
+    parser.add_argument("--out", default=None, metavar="FILE", help="also write the result as JSON to FILE")
     add_dask_options(parser)
 
 
@@ -46,6 +47,10 @@ def run(args) -> int:
                    cost=CostModel(args.laser_cost, args.optics_cost, args.storage_cost), scheduler=args.scheduler,
                    scheduler_file=args.scheduler_file, n_workers=args.workers, seed=args.seed, popsize=args.popsize,
                    maxiter=args.maxiter, tol=args.tol, log=study_log(args, NAME), **changes)
+    if args.out:
+        from lightsail.output import atomic_write_json
+
+        atomic_write_json(args.out, res)
     if args.json:
         print(dumps_json(res))
         return 0

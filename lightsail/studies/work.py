@@ -25,6 +25,10 @@ from types import MappingProxyType
 
 import numpy as np
 
+from threadpoolctl import threadpool_limits
+
+from waveoptics._fft import use_backend
+
 __all__ = ["LaunchSpec", "SegmentErrorModel", "run_point", "VARIABLES", "draw_segment_errors", "eta_at"]
 
 VARIABLES = MappingProxyType({
@@ -195,6 +199,16 @@ def _compute(scenario, point: dict, seed, spec: LaunchSpec) -> dict:
 def run_point(scenario, point: dict, seed=None, spec: LaunchSpec | None = None) -> dict:
     """Run one study point: ``scenario`` with ``point``'s keys replaced, launched as ``spec`` says.
 
+    Bit-identity: BLAS runs on one thread inside a point (threadpoolctl): the 2-D
+    engine's matrix Fourier transforms (zoom operator) are BLAS products whose
+    summation order, hence last bits, depends on OpenBLAS's thread count (measured:
+    η differed by 2.3e-10 between a 2-thread process and a worker); the workers use
+    the cores instead. FFTs on the calling thread use scipy.fft, whose result does not
+    depend on the process or its threads (pyfftw's FFTW_MEASURE plans are chosen by
+    timing and may differ between processes). The default numerical η (1-D Hankel)
+    uses neither, so its points equal ``lightsail launch`` bit for bit; a 2-D η equals
+    a single launch run with ``OPENBLAS_NUM_THREADS=1``.
+
     Parameters
     ----------
     scenario : kinematics.Scenario
@@ -217,7 +231,8 @@ def run_point(scenario, point: dict, seed=None, spec: LaunchSpec | None = None) 
     start = time.perf_counter()
     base = {"host": socket.gethostname(), "pid": os.getpid(), "point": dict(point)}
     try:
-        record = {"status": "ok", "error": None, "traceback": None, **_compute(scenario, point, seed, spec)}
+        with use_backend("scipy"), threadpool_limits(limits=1, user_api="blas"):
+            record = {"status": "ok", "error": None, "traceback": None, **_compute(scenario, point, seed, spec)}
     except Exception as e:  # noqa: BLE001 - a failing point is recorded, the study goes on
         record = {"status": "error", "error": f"{type(e).__name__}: {' '.join(str(e).split())}",
                   "traceback": traceback.format_exc(), "values": {}, "provenance": None}
