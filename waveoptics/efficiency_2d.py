@@ -123,9 +123,10 @@ def _sail_plan(setup: _Setup, grid, z: float, n_out: int):
                             dtype="complex64", memory_budget=dict(setup.two_d).get("memory_budget", 4 * 2**30))
 
 
-def _plans_2d(setup: _Setup, z: float, n: int, n_out: int) -> tuple:
+def _plans_2d(setup: _Setup, z: float, n: int, n_out: int, complete: bool = True) -> tuple:
     """Plans of the three propagations of one 2-D eta — (n, n_out), (n/2, n_out), (n,
-    n_out/2) — or the refusal restated as the n / n_out that would be accepted."""
+    n_out/2) — or the refusal restated as the n / n_out that would be accepted by all
+    three (``complete``: a size that satisfies one plan may expose another's need)."""
     if n < _N_MIN_2D:
         raise _too_coarse(setup, z, n, n_out)
     plans = []
@@ -134,8 +135,33 @@ def _plans_2d(setup: _Setup, z: float, n: int, n_out: int) -> tuple:
         try:
             plans.append(_sail_plan(setup, grid, z, k))
         except SamplingError as e:
-            raise _restated(e, setup, grid, z, n, n_out, n // m) from e
+            what = "" if m == n else f" (the error estimate's second sampling, n/2 = {n // 2})"
+            need = _need(e, setup, grid, n, n_out)
+            if complete and need is not None:
+                need = _completed_need(setup, z, need)
+            raise _restated(e, setup, z, n, n_out, what, need) from e
     return tuple(plans)
+
+
+def _with_sizes(setup: _Setup, sizes: dict) -> _Setup:
+    from dataclasses import replace
+
+    return replace(setup, two_d=tuple(sorted({**dict(setup.two_d), **sizes}.items())))
+
+
+def _completed_need(setup: _Setup, z: float, need: dict) -> dict:
+    """Grow ``need`` until all three plans accept it (memory aside; at most 4 rounds)."""
+    for _ in range(4):
+        trial = _with_sizes(setup, {**need, "memory_budget": 2**62})
+        try:
+            _plans_2d(trial, z, *_sizes_2d(trial), complete=False)
+            return need
+        except SamplingError as e:
+            more = getattr(e, "suggestion", None)
+            if not more:
+                return need
+            need = {k: max(need.get(k, 0), v) for k, v in more.items() if k in ("n", "n_out")}
+    return need
 
 
 _N_MIN_2D = 64  # measured: at n = 32 (16 px across the aperture at n/2) |Δ| under-bounds the error by 9 %
@@ -209,14 +235,11 @@ def _sail_power_2d(setup: _Setup, field, plan):
     return float(np.sum(np.abs(out.data) ** 2 * mask)) * out.grid.dx**2, out
 
 
-def _restated(e: SamplingError, setup: _Setup, grid, z: float, n: int, n_out: int, factor: int) -> SamplingError:
-    """The planner's refusal as the n / n_out of the 2-D path that would be accepted."""
+def _need(e: SamplingError, setup: _Setup, grid, n: int, n_out: int):
+    """The planner's suggestion for ``grid`` as the 2-D path's n / n_out (None: none fits)."""
     sug = getattr(e, "suggestion", None)
-    what = "" if factor == 1 else f" (the error estimate's second sampling, n/2 = {n // 2})"
     if sug is None:
-        err = SamplingError(f"2-D eta at z = {z:.6g} m with n = {n}, n_out = {n_out}{what}: no sampling fits ({e})")
-        err.suggestion = None
-        return err
+        return None
     # n/2 must meet what the refused grid needs, so n >= 2 x (the extent / the suggested pitch)
     need = {"n": n}
     if sug["dx"] < grid.dx * (1 - 1e-9):
@@ -224,6 +247,15 @@ def _restated(e: SamplingError, setup: _Setup, grid, z: float, n: int, n_out: in
     if sug.get("window_dx"):  # n_out/2 samples over the window D_s (1 + 4/(n_out/2)) at the suggested pitch
         half = math.ceil(setup.sail_diameter / sug["window_dx"]) + 5
         need["n_out"] = max(n_out, 4 * math.ceil(2 * half / 4))
+    return need
+
+
+def _restated(e: SamplingError, setup: _Setup, z: float, n: int, n_out: int, what: str, need) -> SamplingError:
+    """The planner's refusal as the n / n_out of the 2-D path that would be accepted."""
+    if need is None:
+        err = SamplingError(f"2-D eta at z = {z:.6g} m with n = {n}, n_out = {n_out}{what}: no sampling fits ({e})")
+        err.suggestion = None
+        return err
     now = {"n": n, "n_out": n_out}
     hint = "use " + ", ".join(f"{k} >= {v}" for k, v in need.items() if v != now[k])
     memory = _memory_2d(setup, z, need)
@@ -250,12 +282,20 @@ def _evaluate_2d(setup: _Setup, z: float, sources: tuple | None = None):
     Both the aperture's pixel sampling (n) and the area-weighted sail-disk sum on the
     output window (n_out) converge as O(dx²) (sources module notes; midpoint rule with
     exact edge coverage), so eta = eta(n, n_out) + Δ_n/3 + Δ_out/3 with Δ_n = eta(n) −
-    eta(n/2) and Δ_out = eta(n_out) − eta(n_out/2). The reported error is |Δ_n| + |Δ_out|:
-    it bounds the error of the unextrapolated value for any convergence order p >= 1
-    (the error of eta(n) is |Δ|/(2^p − 1)), so it also holds on coarse grids where the
-    convergence is not yet at its asymptotic second order. |Δ|/3, the asymptotic
-    estimate, was 2.3x too small at n = 32 (1 km aperture, 31 pixels across, at 1e11 m;
-    tests/waveoptics/test_trust_property.py).
+    eta(n/2) and Δ_out = eta(n_out) − eta(n_out/2). The reported error is F |Δ_n| + |Δ_out|:
+    |Δ| bounds the error of the unextrapolated value for any convergence order p >= 1 (the
+    error of eta(n) is |Δ|/(2^p − 1)); a third sampling, n/4, checks the order: when
+    |eta(n/2) − eta(n/4)| < 3 |Δ_n| (observed order below log2 3 = 1.58, pre-asymptotic) or
+    n/4 is refused, F = 3, Roache's safety factor for a grid study whose order is not
+    verified (Roache, J. Fluids Eng. 116, 405 (1994); Celik et al., J. Fluids Eng. 130,
+    078001 (2008)); otherwise F = 1. The irradiance error max |I(n) − I(n/2)| takes the
+    same factor. Both add the rounding of the complex64 engine: each output sample is two
+    matrix products summing n terms each, a relative amplitude error of about
+    eps32 √n per product, so 4 eps32 √n of the peak irradiance (measured 4.9e-6 of the
+    peak at n = 1024 against the bound 1.5e-5) and eps32 √n of η (the sail-disk sum
+    averages it further). In 109 random geometries the unfactored |Δ| fell short 3 times (ratios
+    1.27–1.47), each within a factor 2 of the rim-wave constraint (tests/waveoptics/
+    test_trust_property.py).
     """
     n, n_out = _sizes_2d(setup)
     plan, plan_coarse, plan_half = _plans_2d(setup, z, n, n_out)  # refuse before any work
@@ -267,19 +307,40 @@ def _evaluate_2d(setup: _Setup, z: float, sources: tuple | None = None):
     half_out, _ = _sail_power_2d(setup, field, plan_half)
     d_n, d_out = fine - coarse, fine - half_out
     irr_err = float(np.max(np.abs(np.abs(out.data) ** 2 - np.abs(out_coarse.data) ** 2)))
+    factor = _order_factor(setup, z, n, n_out, coarse, d_n, out_coarse, irr_err)
     eta = fine + d_n / 3.0 + d_out / 3.0
-    err = abs(d_n) + abs(d_out)  # bounds the error for any convergence order >= 1 (see docstring)
+    rounding = _ROUNDING_32 * math.sqrt(n)  # complex64 source: two length-n sums per sample
+    err = factor * abs(d_n) + abs(d_out) + rounding * abs(eta)  # see docstring: F |Δ_n| + |Δ_out|
+    irr_err = factor * irr_err + 4 * rounding * float(np.max(np.abs(out.data) ** 2))
     alpha = float(parkin_alpha(z, setup.wavelength, setup.sail_diameter, setup.aperture_diameter))
     closed = float(parkin_efficiency(z, setup.wavelength, setup.sail_diameter, setup.aperture_diameter))
     plan_d = dict(plan.as_dict(), source_n=n, window_n=n_out, eta_unextrapolated=fine,
-                  irradiance_error_estimate=irr_err,
-                  irradiance_error="max |I(n) - I(n/2)| on the window [W/m^2 per W]: bounds the error of "
-                                   "the returned irradiance for any convergence order >= 1",
-                  error_estimate="|eta(n) - eta(n/2)| + |eta(n_out) - eta(n_out/2)|: bounds the "
-                                 "error of eta(n, n_out) for any convergence order >= 1")
+                  irradiance_error_estimate=irr_err, order_safety_factor=factor,
+                  irradiance_error="F max |I(n) - I(n/2)| on the window [W/m^2 per W]",
+                  error_estimate="F |eta(n) - eta(n/2)| + |eta(n_out) - eta(n_out/2)|, F = 3 unless eta(n/4) "
+                                 "shows an order >= 1.58 (Roache's grid convergence index)")
     res = EfficiencyResult(z, alpha, eta, err, closed, trans, 1.0 - eta, beta,
                            METHOD_2D, n * n, plan_d)
     return res, out
+
+
+_ROUNDING_32 = float(np.finfo(np.float32).eps)  # per-sum relative rounding scale of the complex64 engine
+
+
+def _order_factor(setup: _Setup, z: float, n: int, n_out: int, coarse: float, d_n: float, out_coarse,
+                  irr_err: float) -> float:
+    """Roache's safety factor F: 1 when the n/4 sampling shows the η and irradiance
+    differences shrinking by >= 3 from (n/4, n/2) to (n/2, n), else 3 (docstring of
+    :func:`_evaluate_2d`)."""
+    try:
+        plan_q = _sail_plan(setup, _grid_2d(setup, n // 4), z, n_out)
+        quarter_src = _source_2d(setup, n // 4)
+    except (SamplingError, ParameterError):
+        return 3.0
+    quarter, out_q = _sail_power_2d(setup, _focused(setup, quarter_src, z)[0], plan_q)
+    irr_q = float(np.max(np.abs(np.abs(out_coarse.data) ** 2 - np.abs(out_q.data) ** 2)))
+    ok = abs(coarse - quarter) >= 3 * abs(d_n) and irr_q >= 3 * irr_err
+    return 1.0 if ok else 3.0
 
 
 def transfer_efficiency_2d(z, *, wavelength, sail_diameter, aperture_diameter, beam="uniform",
@@ -294,13 +355,13 @@ def transfer_efficiency_2d(z, *, wavelength, sail_diameter, aperture_diameter, b
     from :func:`waveoptics.plan.plan_for_field` onto an ``n_out``-sample window (default
     256) over the sail, and the power in the area-weighted sail disk is divided by the
     nominal power after the aperture. The source is held in complex64 (halves the
-    matrix-Fourier-transform cost; rounding ~1e-7 in eta, far below the sampling error).
+    matrix-Fourier-transform cost; its rounding, ~eps32 √n, is part of the error estimate).
     Both the aperture sampling and the sail-disk sum converge as O(dx²), so the result
     is Richardson-extrapolated in n (from n/2) and in n_out (from n_out/2), and the error
-    estimate |eta(n) − eta(n/2)| + |eta(n_out) − eta(n_out/2)| bounds the error of the
-    unextrapolated value for any convergence order >= 1 (the extrapolated one is better
-    when convergence is clean). ``plan["irradiance_error_estimate"]`` is the same bound
-    for the returned irradiance, max |I(n) − I(n/2)| over the window.
+    estimate F |eta(n) − eta(n/2)| + |eta(n_out) − eta(n_out/2)| + rounding bounds the
+    error of the unextrapolated value (F = 3 unless a third sampling n/4 verifies an
+    order >= 1.58; see :func:`_evaluate_2d`). ``plan["irradiance_error_estimate"]`` is the
+    same bound for the returned irradiance, F max |I(n) − I(n/2)| + rounding.
 
     Returns
     -------

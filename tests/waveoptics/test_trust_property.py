@@ -22,7 +22,6 @@ from waveoptics.hankel import fresnel_intensity
 
 WAVELENGTH = 1.06e-6
 N_CHOICES = (32, 64, 128, 256, 512, 1024, 2048)
-ROUNDING = 2e-6  # complex64 source and matrix products: relative rounding of |U|² and of eta
 
 
 @st.composite
@@ -57,11 +56,10 @@ def _hankel_irradiance(g, grid):
 def _check_accepted(g, n, n_out=256):
     res, out = transfer_efficiency_2d(g["z"], n=n, n_out=n_out, return_field=True, **_kwargs(g))
     ref = transfer_efficiency(g["z"], method="hankel", **_kwargs(g))
-    assert abs(res.eta - ref.eta) <= res.eta_error + ref.eta_error + ROUNDING * ref.eta, (g, res.eta, ref.eta)
+    assert abs(res.eta - ref.eta) <= res.eta_error + ref.eta_error, (g, res.eta, ref.eta)
     irr_ref, inside = _hankel_irradiance(g, out.grid)
-    peak = max(float(irr_ref.max()), 1e-300)
     dev = np.abs(np.abs(out.data[inside]) ** 2 - irr_ref).max()
-    assert dev <= res.plan["irradiance_error_estimate"] + ROUNDING * peak, (g, dev, res.plan["irradiance_error_estimate"])
+    assert dev <= res.plan["irradiance_error_estimate"], (g, dev, res.plan["irradiance_error_estimate"])
     return res
 
 
