@@ -29,7 +29,8 @@ def study_tasks(scenario, points, spec: LaunchSpec, seeds=None) -> list:
 
 def _provenance_text(record) -> str:
     return json.dumps({"status": record.get("status"), "host": record.get("host"), "pid": record.get("pid"),
-                       "seconds": record.get("seconds"), "launch": record.get("provenance")}, sort_keys=True)
+                       "seconds": record.get("seconds"), "warnings": record.get("warnings"),
+                       "launch": record.get("provenance")}, sort_keys=True)
 
 
 def sweep_dataset(axes, shape, records: dict, *, zip_axes: bool, attrs: dict):

@@ -20,6 +20,7 @@ import os
 import socket
 import time
 import traceback
+import warnings
 from dataclasses import dataclass
 from types import MappingProxyType
 
@@ -225,14 +226,18 @@ def run_point(scenario, point: dict, seed=None, spec: LaunchSpec | None = None) 
     dict
         ``status`` ("ok" or "error"), ``error`` (one line or None), ``traceback``,
         ``values`` (:data:`VARIABLES` name -> float), ``eta_z`` (Monte Carlo),
-        ``provenance`` of the launch, ``host``, ``pid``, ``seconds`` (wall time).
+        ``provenance`` of the launch, ``warnings`` (the point's warnings, kept in the record
+        instead of printed by the worker), ``host``, ``pid``, ``seconds`` (wall time).
     """
     spec = spec or LaunchSpec()
     start = time.perf_counter()
     base = {"host": socket.gethostname(), "pid": os.getpid(), "point": dict(point)}
     try:
-        with use_backend("scipy"), threadpool_limits(limits=1, user_api="blas"):
+        with use_backend("scipy"), threadpool_limits(limits=1, user_api="blas"), \
+                warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
             record = {"status": "ok", "error": None, "traceback": None, **_compute(scenario, point, seed, spec)}
+        record["warnings"] = sorted({" ".join(str(w.message).split()) for w in caught})
     except Exception as e:  # noqa: BLE001 - a failing point is recorded, the study goes on
         record = {"status": "error", "error": f"{type(e).__name__}: {' '.join(str(e).split())}",
                   "traceback": traceback.format_exc(), "values": {}, "provenance": None}
