@@ -110,7 +110,7 @@ def _optimiser_vs_sweep(client, quick: bool) -> dict:
     step = float(p[1] - p[0])
     res = optimize(minimize="laser_power", over=["laser_power=10GW:100GW"], subject_to=["beta>=0.15"], spec=spec,
                    client=client, popsize=5 if quick else 10, tol=1e-3 if quick else 1e-5,
-                   maxiter=12 if quick else 60)
+                   maxiter=8 if quick else 60)
     return {"best": best, "step": step, "opt": res["x"]["laser_power"], "beta_opt": res["constraints"]["beta_end>=0.15"],
             "evaluations": res["evaluations"], "n": n}
 
