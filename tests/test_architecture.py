@@ -277,3 +277,119 @@ def test_fft_backend_selection_is_scoped():
     with _fft.use_backend("scipy"):
         assert _fft.get_backend().name == "scipy"
     assert _fft.describe() == before
+
+
+# ---------------------------------------------------------------- issue 11 item 8 rules
+# 4. FFT libraries (pyfftw, scipy.fft) are imported, and numpy.fft transforms called, only
+#    by the packages' FFT modules; path -> reason for each exception.
+_FFT_TRANSFORMS = {"fft", "ifft", "fft2", "ifft2", "fftn", "ifftn", "rfft", "irfft", "rfft2", "irfft2",
+                   "rfftn", "irfftn"}
+_FFT_MAY_BE_USED = {
+    "waveoptics/_fft.py": "the FFT owner of waveoptics (backends, plans, wisdom)",
+    "atmosphere/_fft.py": "atmosphere's private FFT (the physics packages never import each other)",
+    "atmosphere/screens.py": "the screen draw's in-place pyfftw inverse transform (the hot loop of issue 16); "
+                             "to move into atmosphere/_fft.py with the speed work",
+    "atmosphere/ao.py": "one zero-padded far-field transform of a pupil (numpy.fft.fft2 with s=)",
+    "atmosphere/extrusion.py": "one real transform of the screen weights (the exact ribbon covariance)",
+    "atmosphere/segment_draws.py": "the lattice-draw inverse transform",
+    "lightsail/meta.py": "reads pyfftw's version for the provenance record (no transform)",
+    "validation/benchmarks/_timing.py": "the bare pyfftw FFT pair: the floor every benchmark is a ratio of",
+    "validation/cases/propagation_trust.py": "an independent reference: the exact sum of a grating's "
+                                             "diffraction orders by numpy.fft",
+}
+# 5. astropy only in the application and QA (units only at the edge).
+_ASTROPY_PACKAGES = ("lightsail", "validation")
+# 6. Function length: a body (docstring excluded) of at most 60 lines.
+_MAX_BODY_LINES = 60
+
+
+def _all_modules() -> list:
+    return [p for pkg in (*PHYSICS, "lightsail", "validation") for p in _modules(pkg)]
+
+
+def _fft_uses(tree: ast.AST) -> list:
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module or ""]
+            found += [f"line {node.lineno}: import {n}" for n in names
+                      if n.split(".")[0] == "pyfftw" or n.startswith("scipy.fft")]
+            if isinstance(node, ast.ImportFrom) and node.module == "scipy":
+                found += [f"line {node.lineno}: from scipy import fft" for a in node.names if a.name == "fft"]
+        elif (isinstance(node, ast.Attribute) and node.attr in _FFT_TRANSFORMS
+              and isinstance(node.value, ast.Attribute) and node.value.attr == "fft"):
+            found.append(f"line {node.lineno}: numpy.fft.{node.attr}")
+    return found
+
+
+@pytest.mark.parametrize("path", _all_modules(), ids=_ids(_all_modules()))
+def test_fft_libraries_only_in_the_fft_modules(path):
+    rel = str(path.relative_to(ROOT))
+    if rel in _FFT_MAY_BE_USED:
+        return
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    assert not _fft_uses(tree), f"{rel}: {_fft_uses(tree)} (use the package's _fft module)"
+
+
+@pytest.mark.parametrize("path", _all_physics_modules(), ids=_ids(_all_physics_modules()))
+def test_astropy_only_in_lightsail_and_validation(path):
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    bad = [f"line {line}: {name}" for line, name in _imported_names(tree, path) if name.split(".")[0] == "astropy"]
+    assert not bad, f"{path.relative_to(ROOT)} imports astropy: {bad}; units are parsed in lightsail only"
+
+
+def _long_functions(tree: ast.AST) -> list:
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            body = node.body
+            doc = (isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
+                   and isinstance(body[0].value.value, str))
+            start = (body[1].lineno if len(body) > 1 else body[0].end_lineno + 1) if doc else body[0].lineno
+            if node.end_lineno - start + 1 > _MAX_BODY_LINES:
+                out.append(f"{node.name} (line {node.lineno}): {node.end_lineno - start + 1} lines")
+    return out
+
+
+@pytest.mark.parametrize("path", _all_modules(), ids=_ids(_all_modules()))
+def test_no_function_body_over_60_lines(path):
+    """Functions short enough to read at once (STYLE.md); the numpydoc block is not counted."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    assert not _long_functions(tree), f"{path.relative_to(ROOT)}: {_long_functions(tree)}"
+
+
+def _mutable_module_state(tree: ast.AST) -> list:
+    bad = []
+    for node in tree.body:
+        targets = node.targets if isinstance(node, ast.Assign) else [node.target] if isinstance(
+            node, ast.AnnAssign) and node.value is not None else []
+        value = getattr(node, "value", None)
+        mutable = isinstance(value, (ast.List, ast.Dict, ast.Set)) or (
+            isinstance(value, ast.Call) and getattr(value.func, "id", getattr(value.func, "attr", "")) in _MUTABLE_CALLS)
+        for t in targets:
+            name = getattr(t, "id", "")
+            if mutable and name and not (name.isupper() or name.startswith("__") or "cache" in name.lower()
+                                         or name in _ALLOWED_CACHES):
+                bad.append(f"line {node.lineno}: {name}")
+    return bad
+
+
+@pytest.mark.parametrize("path", _all_modules(), ids=_ids(_all_modules()))
+def test_no_module_level_mutable_state_outside_a_named_cache(path):
+    """Module-level mutable containers are constants (UPPER_CASE, never mutated by design)
+    or caches (a name containing "cache", or in _ALLOWED_CACHES with its reason)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    assert not _mutable_module_state(tree), f"{path.relative_to(ROOT)}: {_mutable_module_state(tree)}"
+
+
+def test_item_8_rules_catch_violations():
+    long_body = "def f():\n    '''doc'''\n" + "    x = 1\n" * 61
+    assert _long_functions(ast.parse(long_body)) and not _long_functions(ast.parse(long_body.replace("    x = 1\n", "", 1)))
+    assert _fft_uses(ast.parse("import pyfftw\nfrom scipy import fft\nnp.fft.fft2(a)\n")) == [
+        "line 1: import pyfftw", "line 2: from scipy import fft", "line 3: numpy.fft.fft2"]
+    assert not _fft_uses(ast.parse("np.fft.fftfreq(4)\nnp.fft.fftshift(a)\n"))
+    assert _mutable_module_state(ast.parse("state = {}\nCONST = (1,)\n_cache = {}\nTABLE = {}\n")) == ["line 1: state"]
+
+
+def test_item_8_allow_lists_name_existing_modules():
+    assert all((ROOT / p).exists() for p in _FFT_MAY_BE_USED)

@@ -5,6 +5,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._units import positive, to_si
+from . import _fft
 from .errors import ParameterError
 from .grid import Grid, _centred
 
@@ -137,7 +138,7 @@ class Field:
         may have any pitch and shape. Energy outside the new window is dropped (compare
         ``power`` before and after). Cost O(N² M) by separable matrix DFTs.
         """
-        spectrum = np.fft.fftshift(np.fft.fft2(np.fft.ifftshift(self.data)))
+        spectrum = np.fft.fftshift(_fft.get_backend("scipy").fft2(np.fft.ifftshift(self.data).astype(complex)))
         ay = _interp_matrix(self.grid.shape[0], self.grid.dx, grid.y)
         ax = _interp_matrix(self.grid.shape[1], self.grid.dx, grid.x)
         out = (ay @ spectrum @ ax.T).astype(self.data.dtype)

@@ -36,6 +36,7 @@ from dataclasses import asdict, dataclass, field as dc_field, replace
 import numpy as np
 
 from ._units import positive, to_bytes, to_si
+from . import _fft
 from .errors import ParameterError, SamplingError
 from .field import Field
 from .grid import Grid
@@ -150,10 +151,10 @@ class Plan:
             extra = (" +screen %d" % s.screen if s.screen is not None else "") + (" +absorb" if s.absorb else "")
             rows.append(f"{i:>2} {s.kind:<17}{s.z:>12.5g}{s.n_in:>7}{s.n_fft:>7}{s.n_out:>7}"
                         f"{s.dx_in:>12.4g}{s.dx_out:>12.4g}{s.magnification:>10.4g}  {s.reason}{extra}")
-        cons = [f"   {'ok ' if c['satisfied'] else 'NO '} {c['name']}: {c['value']:.6g} vs limit {c['limit']:.6g}"
+        cons = [f"   {_constraint_text(c)}"
                 f"{' (' + c['note'] + ')' if c.get('note') else ''}" for c in self.constraints]
-        mem = (f"peak memory {self.memory_bytes / 2**20:.1f} MiB of budget "
-               f"{self.memory_budget / 2**20:.0f} MiB; dtype {self.dtype}")
+        mem = (f"peak memory {_bytes_text(self.memory_bytes)} of budget "
+               f"{_bytes_text(self.memory_budget)}; dtype {self.dtype}")
         band = ("source not band-limited on the grid (hard edges)" if self.source_bandwidth > 0.5 / self.dx
                 else f"source band limit {self.source_bandwidth:.4g} 1/m") + (", periodic" if self.periodic else "")
         edge = (f"{band}; edge-wave amplitude error from pixel averaging 1 − sinc(f dx) at the highest "
@@ -161,6 +162,30 @@ class Plan:
         return "\n".join([head, *rows, "constraints:", *cons, edge, mem])
 
     __str__ = table
+
+
+def _number_text(x: float) -> str:
+    """A constraint value for the table: "unbounded" for inf or a 1e300 stand-in."""
+    return f"{x:.6g}" if math.isfinite(x) and abs(x) < 1e300 else "unbounded"
+
+
+def _bytes_text(n: float) -> str:
+    """Bytes as MiB or GiB (binary units)."""
+    if not math.isfinite(n) or n >= 1e300:
+        return "unbounded"
+    return f"{n / 2**30:.3g} GiB" if n >= 2**30 else f"{n / 2**20:.3g} MiB"
+
+
+def _constraint_text(c: dict) -> str:
+    """One constraint of :meth:`Plan.table`: memory in MiB/GiB, and a method refused before
+    its memory was estimated (value 0) marked "--" and said to be so, not "ok 0 bytes"."""
+    status = "ok " if c["satisfied"] else "NO "
+    if c["name"].endswith("peak memory [bytes]"):
+        name = c["name"].removesuffix(" [bytes]")
+        if c["value"] == 0:
+            return f"--  {name}: not estimated (the method is refused by a constraint above)"
+        return f"{status} {name}: {_bytes_text(c['value'])} vs budget {_bytes_text(c['limit'])}"
+    return f"{status} {c['name']}: {_number_text(c['value'])} vs limit {_number_text(c['limit'])}"
 
 
 @dataclass(frozen=True)
@@ -665,7 +690,7 @@ def source_bandwidth(field: Field, tolerance: float = 1e-12) -> float:
     3/4 of the Nyquist frequency 1/(2 dx): the samples then do not show the source
     band-limited (a hard edge, or a beam under ~4 pixels across), and the true source
     is taken to extend beyond the grid's band."""
-    spec = np.abs(np.fft.fft2(field.data)) ** 2
+    spec = np.abs(_fft.get_backend("scipy").fft2(np.array(field.data, dtype=complex))) ** 2  # no planning cost
     total = spec.sum()
     if total == 0:
         return math.inf

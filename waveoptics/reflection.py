@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _fft
 from ._units import positive, to_si
 from .errors import ParameterError
 from .field import Field
@@ -127,7 +128,8 @@ def surface_figure(grid: Grid, rms, correlation_length, rng: np.random.Generator
     fy = np.fft.fftfreq(grid.shape[0], grid.dx)[:, None]
     h = np.exp(-0.5 * (math.pi * ell) ** 2 * (fx**2 + fy**2))
     noise = rng.standard_normal(grid.shape)
-    surf = np.fft.ifft2(np.fft.fft2(noise) * h).real
+    be = _fft.get_backend("scipy")  # a one-off analysis transform: no planning cost
+    surf = be.ifft2(be.fft2(noise.astype(complex)) * h).real / noise.size  # unnormalised inverse
     return surf * sigma / math.sqrt(float(np.mean(h**2)))
 
 

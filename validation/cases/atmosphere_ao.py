@@ -174,11 +174,7 @@ def _segment_section(result, out_dir, quick):
     result.notes.append(f"The rows of the D_p table are not independent: per-draw D_p at 1 and {dists[-1] / s:.2f} "
                         f"pitches correlate at {rho[0, -1]:.2f} (lattice draws), so a low fluctuation (e.g. 0.94-0.96 "
                         "at 200 screens / 600 draws) shows in every row at once.")
-    plain = segments.lattice_structure_function(segments.Lattice(s), (16, 16), np.array([[1, 0]]), s, r0)
-    kol = float(segments.piston_structure_function(np.array([s, 0.0]), s, r0))
-    result.notes.append(f"Kolmogorov, nearest neighbour: a plain FFT lattice draw (16² patch) gives "
-                        f"{plain[0] / kol:.3f} of D_p; the randomised low-order cells of segment_draws restore it "
-                        "(tests/atmosphere/test_segments.py).")
+    _plain_lattice_note(result, s, r0)
     fig = _segment_figure(dists / s, model, meas, s, r0, L0)
     path = out_dir / "segment_piston_structure_function.png"
     fig.savefig(path, dpi=150)
@@ -188,6 +184,14 @@ def _segment_section(result, out_dir, quick):
         f"{count} r0-resolved screens (atmosphere.screens, 1 cm pixels) and {draws} segment-lattice draws "
         "(points ± standard error). Look for the points on the line: the lattice model reproduces what the "
         "resolved screens give without resolving r0.")))
+
+
+def _plain_lattice_note(result, s, r0):
+    plain = segments.lattice_structure_function(segments.Lattice(s), (16, 16), np.array([[1, 0]]), s, r0)
+    kol = float(segments.piston_structure_function(np.array([s, 0.0]), s, r0))
+    result.notes.append(f"Kolmogorov, nearest neighbour: a plain FFT lattice draw (16² patch) gives "
+                        f"{plain[0] / kol:.3f} of D_p; the randomised low-order cells of segment_draws restore it "
+                        "(tests/atmosphere/test_segments.py).")
 
 
 def _segment_figure(d, model, meas, s, r0, L0):

@@ -275,10 +275,8 @@ def _plot_piston(rows, path: Path) -> Path:
     return path
 
 
-def run(out_dir: Path, quick: bool) -> CaseResult:
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    res = CaseResult(AREA, TITLE)
+def _scintillation_section(res: CaseResult, out_dir: Path, quick: bool) -> tuple:
+    """Thin-screen and extended-path scintillation against Rytov theory."""
     Ls = (50.0, 200.0, 800.0) if quick else (25.0, 50.0, 100.0, 200.0, 400.0, 800.0, 1600.0)
     scint = [_scintillation(L, 10 if quick else 40, 1000 + i) for i, L in enumerate(Ls)]
     res.checks += _scintillation_checks(scint)
@@ -291,6 +289,11 @@ def run(out_dir: Path, quick: bool) -> CaseResult:
                      f"plane-wave Rytov 1.23 Cn² k^(7/6) L^(11/6) = {ext['rytov']:.4g} (ratio "
                      f"{ext['grid'] / ext['rytov']:.3f}): the difference is the discretisation of the path into "
                      "thin screens (Schmidt 2010 §9.5) and the grid's Nyquist cut, not the propagation.")
+    return ext, scint
+
+
+def _hv57_section(res: CaseResult, out_dir: Path, quick: bool, scint) -> dict:
+    """The HV5/7 uplink layer table and the strong-scintillation rows (notes)."""
     hv = _hv57_uplink(4 if quick else 40, 5000)
     hvr = hv["result"]
     res.tables.append(("HV5/7 uplink, 5 equivalent layers, zenith, 1064 nm, Gaussian w0 = 15 cm, top 20 km "
@@ -321,6 +324,11 @@ def run(out_dir: Path, quick: bool) -> CaseResult:
                      f"{strong[1]['mean'] / strong[1]['grid']:.3f} at 100 m. The first-order expansion "
                      "exp(iφ) ≈ 1 + iφ on the sampled lattice is what fails (the deficit shrinks to < 1 % at "
                      "r0 = 20 cm and is within the standard error at 40 cm).")
+    return hvr
+
+
+def _piston_section(res: CaseResult, out_dir: Path, quick: bool) -> None:
+    """Mean on-axis Strehl with independent segment pistons (Troy & Chanan 2003)."""
     pist = _piston_strehl((0.5, 2.0) if quick else (0.1, 0.5, 1.0, 2.0, 4.0), 80 if quick else 400, 77)
     res.checks += sweep(f"mean on-axis Strehl, K = {pist[0]['K']} segments, independent pistons", "piston variance "
                         "σ² [rad²]", [(r["variance"], check_close(
@@ -339,6 +347,10 @@ def run(out_dir: Path, quick: bool) -> CaseResult:
                               "Mean on-axis Strehl of a 19-segment aperture with independent Gaussian segment "
                               "pistons: points on the solid curve; the halo term (1 − e^(−σ²))/K lifts it above "
                               "Maréchal at large σ²."))
+
+
+def _eta_section(res: CaseResult, out_dir: Path, quick: bool) -> tuple:
+    """Correlated pistons, the launch η_a lattice factor and the small-segment η_a."""
     cor = _correlated(100 if quick else 400, 91)
     res.checks.append(check_close("power on the sail with lattice-model pistons (K = 7, r0 = 2.5 s)",
                                   cor["mean"], cor["expect"], 3 * cor["se"],
@@ -381,6 +393,17 @@ def run(out_dir: Path, quick: bool) -> CaseResult:
                      f"{LAUNCH['aperture_diameter'] / eta_rows[0]['r0']:.3g}. Segments that the 2-D grid resolves "
                      "on a 4 km aperture (≥ 100 m) are ~1000 r0 wide, so their intra-segment Strehl is 0: a "
                      "piston/tip/tilt AO per segment only helps when segments are ~r0.")
+    return cor, eta_rows
+
+
+def run(out_dir: Path, quick: bool) -> CaseResult:
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    res = CaseResult(AREA, TITLE)
+    ext, scint = _scintillation_section(res, out_dir, quick)
+    hvr = _hv57_section(res, out_dir, quick, scint)
+    _piston_section(res, out_dir, quick)
+    cor, eta_rows = _eta_section(res, out_dir, quick)
     res.meta.update(dict(quick=quick, launch=LAUNCH, correlated=cor, extended_path=ext,
                          hv57_plan=hvr.plan.table(), hv57_layers=[l.as_dict() for l in hvr.layers],
                          eta=[dict(r["res"].as_dict(), segment_size_m=r["s"]) for r in eta_rows]))
