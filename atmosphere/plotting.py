@@ -29,7 +29,8 @@ def screen_preview(screen, dx: float, *, title: str = "phase screen", unit: str 
     fig = Figure(figsize=(5.2, 4.4), layout="constrained")
     ax = fig.add_subplot()
     extent = (-nx / 2 * dx, nx / 2 * dx, -ny / 2 * dx, ny / 2 * dx)
-    im = ax.imshow(screen, origin="lower", extent=extent, cmap="RdBu_r")
+    span = float(np.nanmax(np.abs(screen))) or 1.0  # diverging map centred on 0
+    im = ax.imshow(screen, origin="lower", extent=extent, cmap="RdBu_r", vmin=-span, vmax=span)
     fig.colorbar(im, ax=ax, label=f"phase [{unit}]")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")

@@ -42,11 +42,12 @@ class EfficiencyReport:
         """The records as a text table."""
         return _table(self.records)
 
-    def plot(self, path) -> Path:
-        """η against z and the sail-plane irradiance, saved to ``path`` (PNG)."""
+    def plot(self, path, *, progress=None) -> Path:
+        """η against z and the sail-plane irradiance, saved to ``path`` (PNG);
+        ``progress(done, total)`` after each wave-optics evaluation of the figure."""
         from lightsail.figures import plot_efficiency
 
-        return plot_efficiency(self.options, list(self.records), path)
+        return plot_efficiency(self.options, list(self.records), path, progress=progress)
 
 
 def _focus(focus):

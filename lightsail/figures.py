@@ -12,14 +12,36 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["launch_figure", "plot_launch", "save_figure", "plot_efficiency", "plot_return_light",
-           "plot_projector_irradiance"]
+           "plot_projector_irradiance", "plot_field", "eta_colour", "ETA_COLOURS", "DPI", "length_text"]
+
+DPI = 150
+"""Resolution of every figure the application writes [dots per inch]."""
+
+ETA_COLOURS = {"numerical": "C0", "closed-form": "k", "closed-form-corrected": "C1", "slepian": "C3",
+               "constant": "C2", "throttled": "C4"}
+"""One colour per η source in every figure (launch panels, η(z), studies, the report)."""
+
+
+def eta_colour(label: str) -> str:
+    """The colour of an η source from its run label ("numerical (uniform, hexagonal)" ->
+    the numerical colour); an unknown source gets a grey."""
+    key = str(label).split(" ", 1)[0].split(":", 1)[0].lower()
+    return ETA_COLOURS.get(key, "0.45")
+
+
+def length_text(value: float) -> str:
+    """A length for a title: 4000 -> "4 km", 2 -> "2 m", 1.06e-6 -> "1060 nm"."""
+    for scale, unit in ((1e3, "km"), (1.0, "m"), (1e-2, "cm"), (1e-3, "mm")):
+        if abs(value) >= scale:
+            return f"{value / scale:.4g} {unit}"
+    return f"{value * 1e9:.4g} nm"
 
 _PANELS = (("a", "acceleration a [m/s²]", 1.0), ("v", "velocity v [10⁶ m/s]", 1e-6),
            ("r", "distance r [10⁹ m]", 1e-9), ("P_b", "coupled power P_b [GW]", 1e-9),
            ("F_s", "force on sail F_s [N]", 1.0), ("beta", "β = v/c", 1.0))
 
 
-def save_figure(fig, path, dpi: int = 110) -> Path:
+def save_figure(fig, path, dpi: int = DPI) -> Path:
     """Save a matplotlib Figure atomically to ``path`` (PNG by suffix)."""
     from lightsail.output import atomic_path
 
@@ -41,7 +63,8 @@ def launch_figure(runs, *, title: str | None = None):
     for i, run in enumerate(runs):
         tr = run.trajectory
         for ax, (col, label, scale) in zip(axes, _PANELS):
-            ax.plot(tr.t, getattr(tr, col) * scale, styles[i % 4], lw=1.6, label=run.label)
+            ax.plot(tr.t, getattr(tr, col) * scale, styles[i % 4], lw=1.6, label=run.label,
+                    color=eta_colour(run.label))
     t_sw = alpha_switch_crossing(runs[0])[1]
     for ax, (_, label, _) in zip(axes, _PANELS):
         ax.set_ylabel(label)
@@ -60,68 +83,111 @@ def plot_launch(runs, path, *, title: str | None = None) -> Path:
     return save_figure(launch_figure(runs, title=title), path)
 
 
-def plot_efficiency(kw: dict, records: list, path) -> Path:
+def efficiency_title(kw: dict) -> str:
+    """What an η figure shows: D_b, D_s, λ, the aperture, beam and focus."""
+    ap = kw.get("aperture", "circular")
+    if ap == "hexagonal":
+        ap = f"hexagonal ({length_text(kw['segment_size'])} segments, gap {length_text(kw.get('gap', 0.0))})" \
+            if kw.get("gap") else f"hexagonal ({length_text(kw['segment_size'])} segments)"
+    elif ap == "annular":
+        ap = f"annular (inner {length_text(kw['inner_diameter'])})"
+    beam = kw.get("beam", "uniform") + (f" w/a = {kw['truncation']:g}" if kw.get("truncation") else "")
+    focus = kw.get("focus", "sail")
+    focus = f"{focus:.4g} m" if isinstance(focus, float) else focus
+    return (f"D_b = {length_text(kw['aperture_diameter'])}, D_s = {length_text(kw['sail_diameter'])}, "
+            f"λ = {kw['wavelength'] * 1e9:.4g} nm, {ap} aperture, {beam} beam, focus {focus}")
+
+
+def _eta_curve_2d(kw: dict, lo: float, hi: float, progress):
+    """η(z) of the 2-D engine for the figure, at distances refined in log z until the
+    monotone cubic through them is within 2e-3 of η at every interval midpoint
+    (:func:`waveoptics.tabulate.refine_log_z`): (nodes [m], η at nodes, curve)."""
+    from scipy.interpolate import PchipInterpolator
+
+    from waveoptics.efficiency import transfer_efficiency
+    from waveoptics.tabulate import refine_log_z
+
+    ref = refine_log_z(lambda z: transfer_efficiency(z, **kw).eta, lo, hi, n_nodes=9, value=lambda e: e,
+                       fit=PchipInterpolator, tolerance=2e-3, max_nodes=41, progress=progress)
+    z = np.array(ref.nodes)
+    return z, np.array([ref.results[x] for x in ref.nodes]), ref.interpolant
+
+
+def plot_efficiency(kw: dict, records: list, path, *, progress=None) -> Path:
     """η against z (Parkin's closed form and wave optics) and the sail-plane irradiance
-    at up to four of the requested distances; ``kw`` are the efficiency options (SI)."""
+    at up to four of the requested distances; ``kw`` are the efficiency options (SI);
+    ``progress(done, total)`` after each 2-D evaluation (the total grows as the curve
+    is refined)."""
     from matplotlib.figure import Figure
 
-    from lightsail.output import atomic_path
     from waveoptics.closed_form import parkin_efficiency
     from waveoptics.efficiency import sail_irradiance, transfer_efficiency, transfer_efficiency_2d
 
     zs = np.array([r["distance_m"] for r in records])
     lo, hi = zs.min() / 3, zs.max() * 3
-    grid = np.geomspace(lo, hi, 60)
+    grid = np.geomspace(lo, hi, 200)
     geom = {k: kw[k] for k in ("wavelength", "sail_diameter", "aperture_diameter")}
-    fig = Figure(figsize=(11, 4.5), layout="constrained")
+    fig = Figure(figsize=(11, 4.8), layout="constrained")
     ax, bx = fig.subplots(1, 2)
-    ax.semilogx(grid, parkin_efficiency(grid, *geom.values()), "k-", label="Parkin closed form (as printed)")
+    ax.semilogx(grid, parkin_efficiency(grid, *geom.values()), "-", color=eta_colour("closed-form"),
+                label="Parkin closed form (as printed)")
+    colour = eta_colour("numerical")
     if kw.get("method") == "2d":
-        grid = np.geomspace(lo, hi, 13)
-    ax.semilogx(grid, [transfer_efficiency(z, **kw).eta for z in grid], "C0-",
-                label="wave optics (" + ("2-D engine" if kw.get("method") == "2d" else "Hankel") + ")")
-    ax.semilogx(zs, [r["eta"] for r in records], "C0o", label="requested distances")
+        z2, eta2, curve = _eta_curve_2d(kw, lo, hi, progress)
+        ax.semilogx(grid, curve(np.log(grid)), "-", color=colour,
+                    label=f"wave optics (2-D engine; cubic through {len(z2)} distances, within 2e-3)")
+        ax.semilogx(z2, eta2, ".", color=colour, ms=4)
+    else:
+        ax.semilogx(grid, [transfer_efficiency(z, **kw).eta for z in grid], "-", color=colour,
+                    label="wave optics (Hankel)")
+    ax.semilogx(zs, [r["eta"] for r in records], "o", color=colour, mfc="none", label="requested distances")
+    from matplotlib.ticker import NullFormatter
+
+    ax.xaxis.set_minor_formatter(NullFormatter())  # minor labels of a short log axis overlap
     ax.set_xlabel("distance z [m]")
-    ax.set_ylabel("eta (power on sail / power leaving aperture)")
+    ax.set_ylabel("η (power on sail / power leaving aperture)")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
-    for z in zs[:4]:
+    for i, z in enumerate(zs[:4]):
+        c = f"C{5 + i}"  # distances, not η sources: colours apart from ETA_COLOURS
         if kw.get("method") == "2d":
             _, out = transfer_efficiency_2d(z, return_field=True, **kw)
             mid = out.grid.shape[0] // 2
             x = out.grid.x
-            bx.semilogy(x[mid:], np.abs(out.data[mid, mid:]) ** 2, label=f"z = {z:.3g} m (x cut)")
+            bx.semilogy(x[mid:], np.abs(out.data[mid, mid:]) ** 2, color=c, label=f"z = {z:.3g} m (x cut)")
             continue
         irr = sail_irradiance(z, extent=2.0, n_radii=801, with_encircled=False, **kw)
-        bx.semilogy(irr.radius, irr.irradiance, label=f"z = {z:.3g} m")
+        bx.semilogy(irr.radius, irr.irradiance, color=c, label=f"z = {z:.3g} m")
     bx.axvline(kw["sail_diameter"] / 2, color="0.4", ls=":", label="sail rim")
     bx.set_xlabel("radius at the sail plane [m]")
     bx.set_ylabel("irradiance per watt leaving the aperture [W/m² per W]")
     bx.grid(alpha=0.3, which="both")
     bx.legend(fontsize=8)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110)
-    return Path(path)
+    fig.suptitle(f"Beam transfer efficiency: {efficiency_title(kw)}", fontsize=10)
+    return save_figure(fig, path)
 
 
 def plot_return_light(table, summary: dict, path) -> Path:
     """Photon rates (return, per sub-aperture, backgrounds) and Δλ against time."""
     from matplotlib.figure import Figure
 
-    from lightsail.output import atomic_path
-
     t = np.asarray(table["t"], dtype=float)
     fig = Figure(figsize=(10, 4.2), layout="constrained")
     ax1, ax2 = fig.subplots(1, 2)
-    for key, label, style in (("return_photon_rate_s", "return, whole aperture", "-"),
-                              ("subaperture_photon_rate_s", f"per {summary['subaperture_m'] * 100:g} cm sub-aperture",
-                               "--"),
-                              ("leak_background_rate_s", "drive-light leak", ":"),
-                              ("thermal_background_rate_s", "sail thermal (band)", "-.")):
-        y = np.asarray(table[key], dtype=float)
-        if np.any(y > 0):
-            ax1.plot(t, np.where(y > 0, y, np.nan), style, label=label)
+    curves = [(key, label, style, np.asarray(table[key], dtype=float)) for key, label, style in (
+        ("return_photon_rate_s", "return, whole aperture", "-"),
+        ("subaperture_photon_rate_s", f"per {summary['subaperture_m'] * 100:g} cm sub-aperture", "--"),
+        ("leak_background_rate_s", "drive-light leak", ":"),
+        ("thermal_background_rate_s", "sail thermal (band)", "-."))]
+    floor, top, below = _rate_range(curves)
+    for key, label, style, y in curves:
+        if np.nanmax(y, initial=0) >= floor:
+            ax1.plot(t, np.where(y >= floor, y, np.nan), style, label=label)
     ax1.set_yscale("log")
+    ax1.set_ylim(floor, top)
+    if below:
+        ax1.text(0.02, 0.02, "below the axis:\n" + "\n".join(below), transform=ax1.transAxes, fontsize=7,
+                 va="bottom", ha="left", color="0.3")
     ax1.set_xlabel("reflection time t at the sail [s]")
     ax1.set_ylabel("photon rate at the projector [1/s]")
     ax1.legend(fontsize=8)
@@ -139,9 +205,29 @@ def plot_return_light(table, summary: dict, path) -> Path:
     ax2.legend(fontsize=8)
     ax2.grid(alpha=0.3, which="both")
     fig.suptitle("Return light: Doppler-shifted sail reflection at the projector")
-    with atomic_path(path) as p:
-        fig.savefig(p, dpi=110)
-    return Path(path)
+    return save_figure(fig, path)
+
+
+RATE_DECADES = 8
+"""Decades of photon rate shown below the largest rate in the return-light figure."""
+
+
+def _rate_range(curves) -> tuple:
+    """(floor, top, notes): the photon-rate axis spans RATE_DECADES below the largest
+    rate (and reaches down to the smallest return-signal rate); curves or parts under
+    the floor are not drawn and each is named with its largest value."""
+    peak = max(float(np.nanmax(y, initial=0)) for *_, y in curves)
+    signal = [y[y > 0] for key, *_, y in curves if key in ("return_photon_rate_s", "subaperture_photon_rate_s")]
+    weakest = min((float(s.min()) for s in signal if s.size), default=peak)
+    floor = min(peak * 10.0 ** -RATE_DECADES, weakest / 3) if peak > 0 else 1e-30
+    notes = []
+    for _, label, _, y in curves:
+        high = float(np.nanmax(y, initial=0))
+        if high < floor:
+            notes.append(f"{label}: at most {high:.1e} /s" if high > 0 else f"{label}: 0")
+        elif np.nanmin(y) < floor:
+            notes.append(f"{label}: partly, down to {float(np.nanmin(y)):.1e} /s")
+    return floor, peak * 3 if peak > 0 else 1.0, notes
 
 
 def plot_projector_irradiance(first, last, aperture_diameter: float, path) -> Path:
@@ -149,8 +235,6 @@ def plot_projector_irradiance(first, last, aperture_diameter: float, path) -> Pa
     wave-optics nodes, with the aperture outline."""
     from matplotlib.figure import Figure
     from matplotlib.patches import Circle
-
-    from lightsail.output import atomic_path
 
     fig = Figure(figsize=(10, 4.2), layout="constrained")
     for ax, node in zip(fig.subplots(1, 2), (first, last)):
@@ -162,6 +246,22 @@ def plot_projector_irradiance(first, last, aperture_diameter: float, path) -> Pa
         ax.set_xlabel("x [km]")
         ax.set_ylabel("y [km]")
         fig.colorbar(im, ax=ax, label="irradiance per W reflected [W/m² per W]")
-    with atomic_path(path) as p:
-        fig.savefig(p, dpi=100)
-    return Path(path)
+    return save_figure(fig, path)
+
+
+def plot_field(field, path, *, title: str = "", log: bool = False, outline_diameter: float | None = None) -> Path:
+    """Irradiance image of a propagated field (``lightsail propagate --plot``): linear or
+    log10 (``log``, 12 decades below the peak), with the sail outline (a circle of
+    ``outline_diameter`` [m] about the axis) when given."""
+    from matplotlib.patches import Circle
+
+    from waveoptics.plotting import _length_unit, irradiance_figure
+
+    fig = irradiance_figure(field, title, log)
+    if outline_diameter:
+        scale, _ = _length_unit(max(field.grid.extent))
+        ax = fig.axes[0]
+        ax.add_patch(Circle((0, 0), outline_diameter / 2 / scale, fill=False, color="c", lw=1.0, ls="--"))
+        ax.text(0.02, 0.98, f"dashed: sail outline, D = {length_text(outline_diameter)}", transform=ax.transAxes,
+                color="c", fontsize=8, va="top")
+    return save_figure(fig, path)

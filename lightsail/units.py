@@ -133,6 +133,7 @@ def quantity(unit, name: str):
             return to_si(text, unit, name)
         except UnitError as e:
             raise argparse.ArgumentTypeError(str(e)) from e
+    parse.unit = str(unit)  # the SI unit of the value, for help lines (lightsail.commands._help)
     return parse
 
 
@@ -145,6 +146,7 @@ def positive_quantity(unit, name: str):
         if value <= 0:
             raise argparse.ArgumentTypeError(f"{name} must be > 0, got {text!r}")
         return value
+    parse.unit = inner.unit
     return parse
 
 

@@ -8,10 +8,10 @@ __all__ = ["add_focus_arguments", "curvature_from_args"]
 def add_focus_arguments(parser) -> None:
     """``--focus`` [m] and ``--defocus-waves`` [waves]."""
     parser.add_argument("--focus", type=quantity("m", "--focus"), default=None,
-                        help="focus distance of the source (e.g. 1.9e8m); the focus phase is carried "
-                             "analytically as the field's reference curvature")
+                        help="focus distance of the source [m], e.g. 1.9e8m; the focus phase is carried "
+                             "analytically as the field's reference curvature (default: no focus, collimated)")
     parser.add_argument("--defocus-waves", type=quantity("", "--defocus-waves"), default=None,
-                        help="peak defocus at the aperture edge [waves] (positive diverges)")
+                        help="peak defocus at the aperture edge [waves] (positive diverges; default 0); adds to --focus")
 
 
 def curvature_from_args(args, aperture_radius: float) -> float:

@@ -9,7 +9,7 @@ import sys
 
 __all__ = ["add_launch_options", "add_dask_options", "launch_spec", "study_log", "overrides"]
 
-_NOT_FOR_STUDIES = ("--out", "--json", "--quiet", "--max-temperature")
+_NOT_FOR_STUDIES = ("--out", "--json", "--quiet", "--progress", "--max-temperature", "--overwrite", "--memory-budget")
 
 
 class _LaunchOptions:
@@ -35,7 +35,8 @@ def add_dask_options(parser) -> None:
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="run on an existing Dask cluster, e.g. tcp://HOST:8786 (default: a LocalCluster here)")
     parser.add_argument("--scheduler-file", default=None, metavar="FILE",
-                        help="run on the Dask cluster described by this scheduler file (dask scheduler --scheduler-file)")
+                        help="run on the Dask cluster described by this scheduler file (dask scheduler --scheduler-file; "
+                             "default: a LocalCluster here)")
     parser.add_argument("--workers", type=int, default=None, metavar="N",
                         help="worker processes of the LocalCluster (default: the cores available)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar or log lines on stderr")

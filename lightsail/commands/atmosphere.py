@@ -16,6 +16,9 @@ from lightsail.units import angle, positive_int, quantity
 
 NAME = "atmosphere"
 HELP = "turbulence profile parameters (r0, θ0, τ0, Greenwood, Rytov) and phase-screen cubes"
+EXAMPLES = ("lightsail atmosphere profile --model hv57 --wavelength 1064nm --zenith 30deg --json",
+            "lightsail atmosphere screens --n 256 --dx 1cm --r0 10cm --outer-scale 100m --count 200 --seed 1 "
+            "--out screens.fits --plot preview.png")
 
 
 def _length_or_inf(name: str):
@@ -43,7 +46,8 @@ def add_arguments(p) -> None:
     pr = sub.add_parser("profile", help="r0, θ0, τ0, Greenwood frequency, Rytov variance and layers")
     pr.add_argument("--model", choices=["hv57", "hufnagel-valley", "layered"], default="hv57",
                     help="hv57 (default), hufnagel-valley with --A/--v-rms, or layered (--layer ...)")
-    pr.add_argument("--wavelength", type=quantity("m", "--wavelength"), default=1.064e-6, help="e.g. 1064nm")
+    pr.add_argument("--wavelength", type=quantity("m", "--wavelength"), default=1.064e-6,
+                    help="wavelength of r0, θ0 and the Rytov variance [m], e.g. 500nm")
     pr.add_argument("--zenith", type=angle("--zenith"), default=0.0,
                     help="zenith angle with its unit, e.g. 30deg or 0.5rad (default 0deg)")
     pr.add_argument("--A", type=quantity("m(-2/3)", "--A"), default=1.7e-14,
@@ -53,7 +57,7 @@ def add_arguments(p) -> None:
     pr.add_argument("--ground-wind", type=quantity("m/s", "--ground-wind"), default=5.0,
                     help="Bufton ground wind speed (default 5m/s)")
     pr.add_argument("--layer", type=_layer, action="append", default=[],
-                    help='for --model layered: "HEIGHT,CN2DH,WIND[,DIRECTION]" (repeat), e.g. "5km,1e-13m(1/3),20m/s"')
+                    help='for --model layered: "HEIGHT,CN2DH,WIND[,DIRECTION]" (repeat), e.g. "5km,1e-13m(1/3),20m/s" (default: none)')
     pr.add_argument("--equivalent-layers", type=positive_int("--equivalent-layers"), default=5,
                     help="number of equivalent layers to list (keeps r0, θ0, τ0 exactly; default 5)")
     pr.add_argument("--layer-split", choices=["cn2", "height"], default="cn2",
@@ -72,14 +76,13 @@ def add_arguments(p) -> None:
                     help="wavelength of r0 and of the phase (default 500nm)")
     sc.add_argument("--method", choices=["sampled", "subharmonic", "fft"], default="sampled",
                     help="screen method (default sampled: randomized low-order cells)")
-    sc.add_argument("--count", type=int, default=1, help="number of screens")
+    sc.add_argument("--count", type=int, default=1, help="number of screens in the cube")
     sc.add_argument("--seed", type=int, required=True, help="seed of the numpy Generator")
     sc.add_argument("--out", required=True, help="output FITS file")
-    sc.add_argument("--plot", default=None, help="also write a PNG preview of the first screen")
+    sc.add_argument("--plot", default=None, help="also write a PNG preview of the first screen (default: none)")
     sc.add_argument("--dtype", choices=["float32", "float64"], default="float32", help="FITS data type")
     sc.add_argument("--allow-unresolved", action="store_true",
                     help="allow pixels coarser than r0/2 (screens that do not resolve r0)")
-    sc.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 def run(args) -> int:
@@ -131,7 +134,7 @@ def _profile(args) -> int:
 
 def _screens(args) -> int:
     from atmosphere import screens
-    from lightsail.progress import bar
+    from lightsail.progress import from_args
 
     if not str(args.out).lower().endswith((".fits", ".fit", ".fts", ".fits.gz")):
         raise InputError(f"--out must be a FITS file name (.fits), got {args.out!r}")
@@ -141,15 +144,15 @@ def _screens(args) -> int:
                                  method=args.method, wavelength=args.wavelength,
                                  resolve_r0=not args.allow_unresolved)
     rng = np.random.default_rng(args.seed)
-    progress = None if args.quiet else bar("screens")
-    cube = screens.screens_from_model(model, rng, args.count, progress=progress)
+    with from_args(args, "screens", unit="screen") as progress:
+        cube = screens.screens_from_model(model, rng, args.count, progress=progress)
     _write_fits(args.out, cube.astype(args.dtype), model, args)
     if args.plot:
         from atmosphere.plotting import screen_preview
         fig = screen_preview(cube[0], model.dx, title=f"{args.method} screen, r0 = {model.r0:g} m, "
                                                       f"L0 = {model.L0:g} m, seed {args.seed}")
         with atomic_path(args.plot) as tmp:
-            fig.savefig(tmp, dpi=120, format="png")
+            fig.savefig(tmp, dpi=150, format="png")
     print(f"wrote {args.count} screens of {args.n}x{args.n} (phase [rad]) to {args.out}")
     return 0
 

@@ -18,6 +18,10 @@ HELP = ("Monte Carlo over per-segment piston/tip/tilt errors on Dask: distributi
         "launch summary (mean, percentiles, standard error); one SeedSequence child per draw.")
 
 
+EXAMPLES = ("lightsail montecarlo --draws 200 --seed 1 --aperture hexagonal --aperture-option segment_size=400m "
+            "--piston-rms 169nm --distance 4e9m 1e10m",)
+
+
 def add_arguments(parser) -> None:
     add_launch_options(parser)
     parser.add_argument("--draws", type=int, required=True, metavar="N", help="number of draws (>= 2)")
@@ -27,7 +31,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--tilt-rms", default=0.0, type=angle("--tilt-rms"), metavar="ANGLE",
                         help="per-segment tip and tilt rms per axis, e.g. 10nrad")
     parser.add_argument("--distance", nargs="+", default=[], type=positive_quantity("m", "--distance"),
-                        metavar="Z", help="distances where eta_b is drawn, e.g. 4e9m 1e10m (2-D engine)")
+                        metavar="Z", help="distances where eta_b is drawn, e.g. 4e9m 1e10m (2-D engine; default: none)")
     parser.add_argument("--n", type=int, default=256, help="2-D grid side of the drawn eta_b (default 256)")
     parser.add_argument("--launch", action="store_true",
                         help="also integrate each draw's launch with its 2-D eta table (slow; see --eta-tolerance)")

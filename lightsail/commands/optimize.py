@@ -14,12 +14,16 @@ HELP = ("Minimise laser_power, capital_cost or a launch output over scenario key
         "(e.g. \"beta>=0.2\"), scipy differential evolution with each generation's launches in parallel on Dask.")
 
 
+EXAMPLES = ('lightsail optimize --eta closed-form --minimize laser_power --subject-to "beta>=0.2" '
+            "--over laser_power=10GW:200GW --over aperture_diameter=1km:10km",)
+
+
 def add_arguments(parser) -> None:
     add_launch_options(parser)
     parser.add_argument("--minimize", required=True, metavar="NAME",
                         help="laser_power (or any scenario key), capital_cost, or a launch output such as t_vf")
     parser.add_argument("--subject-to", action="append", default=[], metavar="CONSTRAINT",
-                        help='constraint on a launch output with its unit, e.g. "beta>=0.2", "t_vf<=600s" (repeatable)')
+                        help='constraint on a launch output with its unit, e.g. "beta>=0.2", "t_vf<=600s" (repeatable; default: none)')
     parser.add_argument("--over", action="append", default=[], required=True, metavar="KEY=LO:HI",
                         help="bounds of a scenario key with units, e.g. aperture_diameter=1km:10km (repeatable)")
     parser.add_argument("--laser-cost", type=float, default=0.01, metavar="USD_PER_W",
@@ -32,7 +36,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--maxiter", type=int, default=60, help="differential-evolution generations at most")
     parser.add_argument("--tol", type=float, default=1e-4, help="relative convergence tolerance (scipy's tol)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the optimiser's population")
-    parser.add_argument("--out", default=None, metavar="FILE", help="also write the result as JSON to FILE")
+    parser.add_argument("--out", default=None, metavar="FILE", help="also write the result as JSON to FILE (default: none)")
     add_dask_options(parser)
 
 

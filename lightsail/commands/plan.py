@@ -8,6 +8,8 @@ from lightsail.units import positive_int, positive_quantity
 
 NAME = "plan"
 HELP = "print the sampling plan (methods, steps, N, pitch, constraints) for one propagation"
+EXAMPLES = ("lightsail plan --source-diameter 4km --dx 4m --distance 1.9e8m --wavelength 1060nm --window 2m --focus 1.9e8m",
+            "lightsail plan --source-diameter 2cm --dx 0.1mm --distance 10m --wavelength 1064nm --json")
 
 
 def add_arguments(p) -> None:
@@ -24,9 +26,10 @@ def add_arguments(p) -> None:
     p.add_argument("--window-dx", type=positive_quantity("m", "--window-dx"), default=None,
                    help="output pitch (default: chosen from the constraints)")
     p.add_argument("--screen-z", type=positive_quantity("m", "--screen-z"), nargs="*", default=[],
-                   help="distances of phase-screen planes")
-    p.add_argument("--memory-budget", default="4 GiB", help="largest peak memory, e.g. '4 GiB'")
-    p.add_argument("--dtype", choices=["complex128", "complex64"], default="complex128")
+                   help="distances of phase-screen planes [m], e.g. 1km 5km (default: none)")
+    p.add_argument("--memory-budget", default="4 GiB", help="largest peak memory with its unit, e.g. '4 GiB', '500 MiB'")
+    p.add_argument("--dtype", choices=["complex128", "complex64"], default="complex128",
+                   help="field dtype: complex64 halves the memory (~1e-7 relative error)")
     p.add_argument("--source-bandwidth", type=positive_quantity("1/m", "--source-bandwidth"), default=None,
                    help="highest spatial frequency of the source per axis, e.g. 60/m (default: not band-limited, "
                         "i.e. hard edges, so the rim waves must reach the window)")

@@ -18,6 +18,10 @@ __all__ = ["NAME", "HELP", "add_arguments", "run"]
 
 NAME = "sail"
 HELP = "the sail in the beam: radiation force, torque, stiffness, stability verdict, temperature"
+EXAMPLES = ("lightsail sail forces --shape spherical --radius-of-curvature 10m --beam-radius 1m --power 10GW "
+            "--offset 5cm --json",
+            "lightsail sail stability --shape conical --cone-half-angle 80deg --beam-radius 1m --power 10GW "
+            "--jitter 10nrad --duration 0.1s")
 
 
 def _pair(unit: str, name: str):
@@ -35,11 +39,11 @@ def _pair(unit: str, name: str):
 
 
 def _sail_arguments(p) -> None:
-    p.add_argument("--shape", choices=["flat", "spherical", "conical"], default="flat")
+    p.add_argument("--shape", choices=["flat", "spherical", "conical"], default="flat", help="sail shape")
     p.add_argument("--radius-of-curvature", type=quantity("m", "--radius-of-curvature"), default=None,
-                   help="spherical: R_c, positive = concave toward the projector, e.g. 10m")
+                   help="spherical: R_c [m], positive = concave toward the projector, e.g. 10m (no default)")
     p.add_argument("--cone-half-angle", type=quantity("rad", "--cone-half-angle"), default=None,
-                   help="conical: angle between axis and surface, e.g. 80deg (90deg is flat)")
+                   help="conical: angle between axis and surface [rad], e.g. 80deg (90deg is flat; no default)")
     p.add_argument("--cone-apex", choices=["toward", "away"], default="away",
                    help="conical: apex toward or away from the projector (default away: concave)")
     p.add_argument("--sail-diameter", type=positive_quantity("m", "--sail-diameter"), default=2.0,
@@ -52,37 +56,45 @@ def _sail_arguments(p) -> None:
     p.add_argument("--payload-mass", type=quantity("kg", "--payload-mass"), default=0.0,
                    help="point payload on the axis (default 0)")
     p.add_argument("--payload-offset", type=quantity("m", "--payload-offset"), default=0.0,
-                   help="payload position from the vertex along the beam (negative: toward the projector)")
-    p.add_argument("--emissivity-front", type=quantity("", "--emissivity-front"), default=1.0)
-    p.add_argument("--emissivity-back", type=quantity("", "--emissivity-back"), default=1.0)
+                   help="payload position from the vertex along the beam [m] (negative: toward the projector)")
+    p.add_argument("--emissivity-front", type=quantity("", "--emissivity-front"), default=1.0,
+                   help="thermal emissivity of the face toward the projector [1]")
+    p.add_argument("--emissivity-back", type=quantity("", "--emissivity-back"), default=1.0,
+                   help="thermal emissivity of the back face [1]")
 
 
 def _beam_arguments(p) -> None:
     p.add_argument("--beam", choices=["gaussian", "projector"], default="gaussian",
                    help="gaussian: --beam-radius, --power at the sail; projector: wave optics from the "
-                        "projector (--distance, --aperture-diameter, --wavelength, ...)")
+                        "projector (--distance, --aperture-diameter, --wavelength, ...); default: gaussian")
     p.add_argument("--irradiance", default=None, metavar="FIELD.npz",
-                   help="irradiance from a `lightsail propagate` field file instead of --beam")
+                   help="irradiance from a `lightsail propagate` field file instead of --beam (default: none)")
     p.add_argument("--beam-radius", type=positive_quantity("m", "--beam-radius"), default=None,
-                   help="gaussian: 1/e² radius at the sail, e.g. 1m")
+                   help="gaussian: 1/e² radius at the sail [m], e.g. 1m (no default)")
     p.add_argument("--power", type=positive_quantity("W", "--power"), default=None,
-                   help="beam power (gaussian: total; projector: leaving the aperture; --irradiance: rescale)")
+                   help="beam power [W] (gaussian: total; projector: leaving the aperture; --irradiance: rescale; no default)")
     p.add_argument("--distance", type=positive_quantity("m", "--distance"), default=1.9e8,
                    help="projector-to-sail distance (default 1.9e8m, Table 3 r_0)")
-    p.add_argument("--aperture-diameter", type=positive_quantity("m", "--aperture-diameter"), default=4000.0)
-    p.add_argument("--wavelength", type=positive_quantity("m", "--wavelength"), default=1060e-9)
-    p.add_argument("--illumination", choices=["uniform", "gaussian"], default="uniform")
-    p.add_argument("--truncation", type=quantity("", "--truncation"), default=None, help="Gaussian w/a")
+    p.add_argument("--aperture-diameter", type=positive_quantity("m", "--aperture-diameter"), default=4000.0,
+                   help="projector: diameter D_b [m]")
+    p.add_argument("--wavelength", type=positive_quantity("m", "--wavelength"), default=1060e-9,
+                   help="projector: drive wavelength [m]")
+    p.add_argument("--illumination", choices=["uniform", "gaussian"], default="uniform",
+                   help="projector: aperture illumination")
+    p.add_argument("--truncation", type=quantity("", "--truncation"), default=None, help="projector, gaussian illumination: 1/e² radius / aperture radius w/a [1] (no default)")
     p.add_argument("--focus", default="schedule", help="projector: sail, none, schedule (default) or a distance")
-    p.add_argument("--aperture", choices=["circular", "hexagonal"], default="circular")
-    p.add_argument("--segment-size", type=positive_quantity("m", "--segment-size"), default=None)
-    p.add_argument("--gap", type=quantity("m", "--gap"), default=0.0)
-    p.add_argument("--piston-rms", type=quantity("m", "--piston-rms"), default=0.0)
-    p.add_argument("--tilt-rms", type=quantity("rad", "--tilt-rms"), default=0.0)
+    p.add_argument("--aperture", choices=["circular", "hexagonal"], default="circular", help="projector aperture")
+    p.add_argument("--segment-size", type=positive_quantity("m", "--segment-size"), default=None,
+                   help="hexagonal: flat-to-flat segment width [m], e.g. 100m (no default)")
+    p.add_argument("--gap", type=quantity("m", "--gap"), default=0.0, help="hexagonal: segment gap [m]")
+    p.add_argument("--piston-rms", type=quantity("m", "--piston-rms"), default=0.0,
+                   help="hexagonal: per-segment piston OPD rms [m], e.g. 50nm")
+    p.add_argument("--tilt-rms", type=quantity("rad", "--tilt-rms"), default=0.0,
+                   help="hexagonal: per-segment tip/tilt rms [rad], e.g. 10nrad")
     p.add_argument("--pointing-offset", type=_pair("m", "--pointing-offset"), default=(0.0, 0.0),
-                   help="lateral beam displacement at the sail, X or X,Y")
+                   help="lateral beam displacement at the sail [m], X or X,Y, e.g. 1cm (default 0)")
     p.add_argument("--seed", type=int, default=0, help="random seed (segment errors, jitter)")
-    p.add_argument("--n", type=int, default=256, help="map side (samples)")
+    p.add_argument("--n", type=int, default=256, help="map side [samples]")
     p.add_argument("--window", type=float, default=2.0, help="map width in sail diameters (default 2)")
 
 
@@ -96,15 +108,18 @@ def add_arguments(parser) -> None:
         _beam_arguments(p)
         p.add_argument("--json", action="store_true", help="print the JSON record")
     f.add_argument("--offset", type=_pair("m", "--offset"), default=(0.0, 0.0),
-                   help="sail displacement from the beam axis, X or X,Y, e.g. 5cm")
-    f.add_argument("--tilt", type=_pair("rad", "--tilt"), default=(0.0, 0.0), help="θx or θx,θy, e.g. 1deg")
-    f.add_argument("--beta", type=quantity("", "--beta"), default=0.0, help="v/c of the sail (sail-frame irradiance)")
-    f.add_argument("--plot", default=None, metavar="PNG", help="F and τ against offset and tilt")
-    s.add_argument("--duration", type=positive_quantity("s", "--duration"), default=0.1)
-    s.add_argument("--jitter", type=quantity("rad", "--jitter"), default=0.0, help="pointing jitter rms per axis")
-    s.add_argument("--correlation-time", type=positive_quantity("s", "--correlation-time"), default=0.01)
-    s.add_argument("--initial-offset", type=_pair("m", "--initial-offset"), default=(0.0, 0.0))
-    s.add_argument("--initial-tilt", type=_pair("rad", "--initial-tilt"), default=(0.0, 0.0))
+                   help="sail displacement from the beam axis [m], X or X,Y, e.g. 5cm (default 0)")
+    f.add_argument("--tilt", type=_pair("rad", "--tilt"), default=(0.0, 0.0), help="sail tilt [rad], θx or θx,θy, e.g. 1deg (default 0)")
+    f.add_argument("--beta", type=quantity("", "--beta"), default=0.0, help="v/c of the sail (sail-frame irradiance) [1]")
+    f.add_argument("--plot", default=None, metavar="PNG", help="F and τ against offset and tilt (default: none)")
+    s.add_argument("--duration", type=positive_quantity("s", "--duration"), default=0.1, help="simulated time [s]")
+    s.add_argument("--jitter", type=quantity("rad", "--jitter"), default=0.0, help="pointing jitter rms per axis [rad], e.g. 10nrad")
+    s.add_argument("--correlation-time", type=positive_quantity("s", "--correlation-time"), default=0.01,
+                   help="correlation time of the jitter (Ornstein-Uhlenbeck) [s]")
+    s.add_argument("--initial-offset", type=_pair("m", "--initial-offset"), default=(0.0, 0.0),
+                   help="sail offset at t = 0 [m], X or X,Y (default 0)")
+    s.add_argument("--initial-tilt", type=_pair("rad", "--initial-tilt"), default=(0.0, 0.0),
+                   help="sail tilt at t = 0 [rad], θx or θx,θy (default 0)")
 
 
 def _sail(args):

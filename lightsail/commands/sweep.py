@@ -18,6 +18,9 @@ __all__ = ["NAME", "HELP", "add_arguments", "run"]
 NAME = "sweep"
 HELP = ("Sweep scenario keys (Cartesian product or --zip), every point a full launch, on Dask; "
         "writes an xarray Dataset (netCDF or zarr) with units and each point's provenance.")
+EXAMPLES = ("lightsail sweep --vary aperture_diameter=2km:8km:7 --vary laser_power=35GW,100GW --eta-tolerance 1e-4 "
+            "--out study.nc --plot",
+            "lightsail sweep --vary sail_diameter=1m:5m:5log --vary mass=1g:5g:5 --zip --eta closed-form --out s.zarr")
 
 
 def add_arguments(parser) -> None:

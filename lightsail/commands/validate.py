@@ -17,6 +17,8 @@ NAME = "validate"
 HELP = ("Run the validation cases and write a self-contained HTML report and results.json "
         "(exit 1 if any check fails).")
 DEFAULT_OUT = "validation_report"
+EXAMPLES = ("lightsail validate --quick --out validation_report    # then open validation_report/report.html",
+            "lightsail validate propagation efficiency --quick --out report-two-cases")
 
 
 def add_arguments(parser) -> None:
@@ -73,7 +75,8 @@ def run(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out must be a folder, but {out} is a file; give a folder path")
-    result = run_cases(args.cases, out, args.quick, log=_log)
+    quiet = getattr(args, "quiet", False)  # --quiet: no per-case lines; the verdict is still printed
+    result = run_cases(args.cases, out, args.quick, log=(lambda line: None) if quiet else _log)
     html_path, _ = write_report(result)
     _summary(result, html_path)
     if args.json:
