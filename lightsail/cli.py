@@ -4,17 +4,26 @@ Each subcommand is a module in :mod:`lightsail.commands` defining ``NAME``, ``HE
 ``add_arguments(parser)`` and ``run(args) -> int``; they are discovered, so adding a
 subcommand touches no shared file. Exit codes (:mod:`lightsail.errors`): 0 success,
 1 failed validation checks, 2 bad input (one line ``lightsail <cmd>: error: ...``),
-3 a solver or internal failure (said to be one, with how to report it), 130 interrupted.
+3 a solver or internal failure (said to be one, with how to report it), 130 interrupted,
+141 stdout's reader closed the pipe (``lightsail plan | head``: no message). Each
+subcommand's ``EXAMPLES`` (command lines) end its ``--help``; every subcommand takes
+``--quiet`` and ``--progress`` (:func:`lightsail.progress.add_progress_arguments`).
 """
 
+import argparse
 import importlib
+import os
 import pkgutil
 import sys
 
 import lightsail.commands as _commands
 from lightsail.commands import OneLineParser, run_command
+from lightsail.progress import add_progress_arguments
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "EXIT_BROKEN_PIPE"]
+
+EXIT_BROKEN_PIPE = 141
+"""Exit code when stdout's reader closed the pipe: 128 + SIGPIPE, as a shell reports it."""
 
 _ORDER = ["plan", "propagate", "efficiency", "launch", "atmosphere", "return-light", "validate"]
 
@@ -36,20 +45,56 @@ def build_parser() -> OneLineParser:
     parser.add_argument("--version", action="version", version=f"lightsail-optics {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for mod in _command_modules():
-        p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
+        p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP, epilog=_epilog(getattr(mod, "EXAMPLES", ())))
         mod.add_arguments(p)
+        _finish(p, getattr(mod, "EXAMPLES", ()))
         p.set_defaults(_run=mod.run, _parser=p)
     return parser
 
 
+def _finish(parser, examples) -> None:
+    """Every (sub)command takes --quiet and --progress; an action of a command with
+    actions (``atmosphere profile``) ends its help with the command's examples of it."""
+    actions = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    if not actions and "--quiet" not in parser._option_string_actions:
+        add_progress_arguments(parser)
+    for name, sub in (actions[0].choices.items() if actions else ()):
+        mine = [e for e in examples if f" {name} " in f"{e} "]
+        sub.epilog = sub.epilog or _epilog(mine)
+        _finish(sub, ())
+
+
+def _epilog(examples) -> str | None:
+    """``examples:`` and the command lines ``examples``, one per line, after the options."""
+    return "examples:\n" + "\n".join(f"  {line}" for line in examples) if examples else None
+
+
+def _quiet_stdout() -> None:
+    """After a closed pipe (``lightsail plan | head``): point stdout at /dev/null so the
+    interpreter's final flush does not print "Broken pipe"."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # stdout is not a real file (captured in tests)
+        pass
+    finally:
+        os.close(devnull)
+
+
 def main(argv=None) -> int:
     """Entry point; returns the exit code (see the module notes)."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if not hasattr(args, "_run"):
-        parser.print_help()
-        return 2
-    return run_command(args._run, args, args.command)
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        if not hasattr(args, "_run"):
+            parser.print_help()
+            return 2
+        code = run_command(args._run, args, args.command)
+        sys.stdout.flush()
+        return code
+    except BrokenPipeError:  # the reader of stdout went away (`| head`): stop quietly
+        _quiet_stdout()
+        return EXIT_BROKEN_PIPE
 
 
 if __name__ == "__main__":

@@ -14,7 +14,14 @@ __all__ = ["OneLineParser", "run_command"]
 
 
 class OneLineParser(argparse.ArgumentParser):
-    """argparse with one-line usage errors (exit code 2, no usage dump)."""
+    """argparse with one-line usage errors (exit code 2, no usage dump) and the help layout
+    of :class:`lightsail.commands._help.HelpFormatter` (defaults with units, examples)."""
+
+    def __init__(self, *args, **kwargs):
+        from lightsail.commands._help import HelpFormatter
+
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see --help)\n")
@@ -28,6 +35,8 @@ def run_command(run, args, command: str) -> int:
 
     try:
         return int(run(args) or 0)
+    except BrokenPipeError:  # stdout's reader went away: lightsail.cli.main exits quietly (141)
+        raise
     except (Exception, KeyboardInterrupt) as e:  # noqa: BLE001 - every kind has its exit code and message
         code, text = report(e, command)
         print(text, file=sys.stderr)

@@ -22,6 +22,8 @@ NAME = "launch"
 HELP = ("Integrate the relativistic light-sail launch (seed eqs. 7-12) with η from wave optics, "
         "Parkin's closed form or a constant; writes time series, summary.json and a Fig.-3 panel.")
 DEFAULT_OUT = "launch-out"
+EXAMPLES = ("lightsail launch --eta closed-form --t-end 600s --out launch-closed --json",
+            "lightsail launch --eta-a atmosphere --segment-size 10cm --piston-noise 20nm --zenith 30deg --out launch-ao")
 APERTURE_OPTION_UNITS = MappingProxyType({"inner_diameter": "m", "segment_size": "m", "gap": "m"})
 """--aperture-option keys with a dimension: their values need a unit ("100 m")."""
 
@@ -36,12 +38,12 @@ def add_arguments(parser) -> None:
                              "with the closed form overlaid)")
     parser.add_argument("--beam", default="uniform", help="beam for --eta numerical (default: uniform)")
     parser.add_argument("--truncation", type=float, default=None,
-                        help="Gaussian 1/e² radius / aperture radius for --beam gaussian")
+                        help="Gaussian 1/e² radius / aperture radius w/a [1] for --beam gaussian (no default)")
     parser.add_argument("--aperture", default="circular",
                         help="projector aperture for --eta numerical: circular, annular or hexagonal (default: circular)")
     parser.add_argument("--aperture-option", action="append", default=[], metavar="KEY=VALUE",
                         help='aperture option for --eta numerical, e.g. inner_diameter="1 km", '
-                             'segment_size="100 m", gap="5 cm" (repeatable)')
+                             'segment_size="100 m", gap="5 cm" (repeatable; default: none)')
     parser.add_argument("--focus", default="sail",
                         help="focus for --eta numerical: sail, none, schedule or a distance in m (default: sail)")
     parser.add_argument("--eta-points", type=int, default=32, metavar="N",
@@ -54,29 +56,33 @@ def add_arguments(parser) -> None:
                         help="atmospheric transmission η_a: 'scenario' (the scenario's value, Table 3: 1), a "
                              "number in (0, 1], or 'atmosphere': the coherent fraction of an AO-corrected "
                              "segmented projector through HV5/7 (see --segment-size, --zenith, --piston-noise, "
-                             "--tilt-noise, --outer-scale)")
+                             "--tilt-noise, --outer-scale); default: scenario")
     parser.add_argument("--segment-size", default=0.1, type=positive_quantity("m", "--segment-size"),
                         metavar="LENGTH", help="flat-to-flat segment width for --eta-a atmosphere (default: 10cm)")
     parser.add_argument("--zenith", default=0.0, type=angle("--zenith"), metavar="ANGLE",
                         help="zenith angle for --eta-a atmosphere, with its unit: 30deg, 0.5rad (default: 0)")
     parser.add_argument("--piston-noise", default=0.0, type=quantity("m", "--piston-noise"), metavar="LENGTH",
-                        help="residual piston OPD rms per segment after AO for --eta-a atmosphere, e.g. 20nm")
+                        help="residual piston OPD rms per segment after AO for --eta-a atmosphere [m], e.g. 20nm")
     parser.add_argument("--tilt-noise", default=0.0, type=angle("--tilt-noise"), metavar="ANGLE",
-                        help="residual tip/tilt rms per axis per segment after AO for --eta-a atmosphere")
+                        help="residual tip/tilt rms per axis per segment after AO for --eta-a atmosphere [rad], e.g. 50nrad")
     parser.add_argument("--outer-scale", default=math.inf, type=positive_quantity("m", "--outer-scale"),
                         metavar="LENGTH", help="outer scale L0 for --eta-a atmosphere (default: Kolmogorov)")
     parser.add_argument("--t-end", default=None, metavar="TIME", help="launch duration with its unit, e.g. 600s (default: the scenario's)")
     parser.add_argument("--dt-out", default="1 s", metavar="TIME", help="output interval with its unit (default: 1s)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                        help='override a scenario key, e.g. --set laser_power="100 GW" (repeatable)')
+                        help='override a scenario key with its unit, e.g. --set laser_power="100 GW" (repeatable; default: none; '
+                             'the launch title lists every change)')
     parser.add_argument("--no-stop-at-vf", action="store_true",
                         help="keep going after v reaches v_f (default: stop there, as the seed's loop does)")
     parser.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help=f"output folder (default: ./{DEFAULT_OUT})")
     parser.add_argument("--json", action="store_true", help="print summary.json to stdout")
-    parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar and no status lines on stderr")
+    parser.add_argument("--progress", action="store_true",
+                        help="progress even when stderr is not a terminal (plain lines, one per 10 s, for logs)")
     parser.add_argument("--max-temperature", default=None, type=positive_quantity("K", "--max-temperature"),
                         metavar="T", help="also run the launch with the power throttled so the sail's hottest point "
-                                          "stays <= T (e.g. 1500K); writes throttled.csv, throttled_summary.json")
+                                          "stays <= T [K] (e.g. 1500K); writes throttled.csv, throttled_summary.json "
+                                          "(default: no throttled run)")
 
 
 def _overrides(args) -> dict:
@@ -146,7 +152,7 @@ def run(args) -> int:
     """Run ``lightsail launch``; returns 0 (bad input raises an InputError → exit 2)."""
     from lightsail.launch import launch
     from lightsail.output import dumps_json
-    from lightsail.progress import bar
+    from lightsail.progress import from_args
     from lightsail.units import duration
 
     dt_out = duration(args.dt_out, "--dt-out")
@@ -155,9 +161,10 @@ def run(args) -> int:
         raise InputError(f"--out {out_dir} exists and is not a folder; give a folder name")
     eta = "numerical" if args.eta is None else args.eta
     overrides = _overrides(args)
-    result = launch(args.scenario, eta=eta, compare=("closed-form",), numerical=_numerical(args),
-                    eta_a=_eta_a(args, overrides), ao=_ao(args), dt_out=dt_out, stop_at_vf=not args.no_stop_at_vf,
-                    progress=None if args.quiet else bar("launch: numerical η table"), **overrides)
+    with from_args(args, "launch: numerical η table", unit="distance", grows=True) as progress:
+        result = launch(args.scenario, eta=eta, compare=("closed-form",), numerical=_numerical(args),
+                        eta_a=_eta_a(args, overrides), ao=_ao(args), dt_out=dt_out,
+                        stop_at_vf=not args.no_stop_at_vf, progress=progress, **overrides)
     record = result.summary["eta_a_source"]
     if record["source"] != "scenario":
         _log(args, f"η_a = {record['eta_a']:.4g} ({record['source']})")

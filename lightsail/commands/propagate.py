@@ -11,35 +11,47 @@ from lightsail.units import positive_int, positive_quantity, quantity
 
 NAME = "propagate"
 HELP = "propagate one source beam through the planner and write the output field (npz) and an image"
+EXAMPLES = ("lightsail propagate --source gaussian --w0 1cm --wavelength 1064nm --distance 10m --n 1024 --dx 0.1mm "
+            "--out field.npz --plot field.png --log",
+            "lightsail propagate --source flat-top --aperture circular --aperture-diameter 4km --n 1100 --dx 4m "
+            "--wavelength 1060nm --distance 1.9e8m --focus 1.9e8m --window 4m --out sail.npz --plot sail.png")
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--source", choices=["gaussian", "flat-top"], default="gaussian")
+    p.add_argument("--source", choices=["gaussian", "flat-top"], default="gaussian",
+                   help="gaussian (with --w0) or flat-top (uniform over --aperture)")
     p.add_argument("--w0", type=positive_quantity("m", "--w0"), default=None,
-                   help="Gaussian 1/e² intensity radius at the source (required for --source gaussian)")
-    p.add_argument("--wavelength", required=True, type=positive_quantity("m", "--wavelength"))
-    p.add_argument("--distance", required=True, type=positive_quantity("m", "--distance"))
-    p.add_argument("--n", required=True, type=positive_int("--n"), help="source grid side")
-    p.add_argument("--dx", required=True, type=positive_quantity("m", "--dx"), help="source pitch")
+                   help="Gaussian 1/e² intensity radius at the source [m], e.g. 1cm (required for --source gaussian; no default)")
+    p.add_argument("--wavelength", required=True, type=positive_quantity("m", "--wavelength"), help="e.g. 1064nm")
+    p.add_argument("--distance", required=True, type=positive_quantity("m", "--distance"),
+                   help="propagation distance [m], e.g. 10m")
+    p.add_argument("--n", required=True, type=positive_int("--n"), help="source grid side [samples], e.g. 1024")
+    p.add_argument("--dx", required=True, type=positive_quantity("m", "--dx"), help="source pixel pitch [m], e.g. 0.1mm")
     p.add_argument("--power", type=positive_quantity("W", "--power"), default=1.0, help="source power [W]")
-    p.add_argument("--aperture", choices=["none", "circular", "annular", "hexagonal"], default="none")
-    p.add_argument("--aperture-diameter", type=positive_quantity("m", "--aperture-diameter"), default=None)
+    p.add_argument("--aperture", choices=["none", "circular", "annular", "hexagonal"], default="none",
+                   help="aperture transmission applied to the source")
+    p.add_argument("--aperture-diameter", type=positive_quantity("m", "--aperture-diameter"), default=None,
+                   help="aperture diameter [m], e.g. 4km (required with --aperture; no default)")
     p.add_argument("--obscuration", type=quantity("", "--obscuration"), default=0.0,
-                   help="central obscuration (annular/hexagonal) as a fraction of the diameter")
+                   help="central obscuration (annular/hexagonal) as a fraction of the diameter [1]")
     p.add_argument("--segment-size", type=positive_quantity("m", "--segment-size"), default=None,
-                   help="hexagon flat-to-flat width (hexagonal)")
-    p.add_argument("--gap", type=quantity("m", "--gap"), default=0.0, help="gap between segments (hexagonal)")
+                   help="hexagon flat-to-flat width [m], e.g. 100m (required with --aperture hexagonal)")
+    p.add_argument("--gap", type=quantity("m", "--gap"), default=0.0, help="gap between segments [m] (hexagonal)")
     p.add_argument("--window", type=positive_quantity("m", "--window"), default=None,
                    help="side of the observation window (default: the window that holds the propagated beam, "
                         "|M| D1 + 2 λ z f_max from the source's measured support and band limit)")
-    p.add_argument("--window-dx", type=positive_quantity("m", "--window-dx"), default=None)
+    p.add_argument("--window-dx", type=positive_quantity("m", "--window-dx"), default=None,
+                   help="output pitch [m] (default: chosen by the planner from the constraints)")
     p.add_argument("--max-loss", type=_fraction, default=None,
                    help="fail (exit 2) when more than this fraction of the power leaves the output window, e.g. "
                         "1e-6 (default: warn on stderr above 1e-6)")
-    p.add_argument("--memory-budget", default="4 GiB")
+    p.add_argument("--memory-budget", default="4 GiB", help="largest peak memory with its unit, e.g. '500 MiB'")
     add_focus_arguments(p)
-    p.add_argument("--out", required=True, help="output .npz file")
-    p.add_argument("--plot", default=None, help="irradiance image (PNG)")
+    p.add_argument("--out", required=True, help="output .npz file (field, dx [m], wavelength [m], z [m], curvature [1/m], plan)")
+    p.add_argument("--plot", default=None, help="irradiance image (PNG, 150 dpi; default: none); with --window the sail outline is drawn")
+    p.add_argument("--log", action="store_true", help="--plot: log10 irradiance, 12 decades below the peak (default: linear)")
+    p.add_argument("--sail-diameter", type=positive_quantity("m", "--sail-diameter"), default=None,
+                   help="--plot with --window: diameter of the sail outline drawn [m] (default: the window side)")
     p.add_argument("--json", action="store_true", help="print the result summary as JSON")
 
 
@@ -137,10 +149,11 @@ def run(args) -> int:
                      curvature=out.curvature, plan=json.dumps(plan.as_dict()), power_lost=dumps_json(energy),
                      meta=dumps_json(meta))
     if args.plot:
-        from waveoptics.plotting import save_irradiance
+        from lightsail.figures import plot_field
 
-        with atomic_path(args.plot) as tmp:
-            save_irradiance(out, tmp, title=f"irradiance at z = {args.distance:.4g} m ({plan.steps[0].kind})")
+        outline = (args.sail_diameter or args.window) if args.window else None
+        plot_field(out, args.plot, log=args.log, outline_diameter=outline,
+                   title=f"irradiance at z = {args.distance:.4g} m ({plan.steps[0].kind})")
     summary = {"out": args.out, "plot": args.plot, "output_n": out.grid.n, "output_dx_m": out.grid.dx,
                "curvature_per_m": out.curvature, "peak_irradiance_w_m2": float(out.intensity.max()), **energy,
                "methods": [s.kind for s in plan.steps], "window_m": plan.window, "edge_error": plan.edge_error,

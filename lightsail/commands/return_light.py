@@ -21,6 +21,8 @@ __all__ = ["NAME", "HELP", "add_arguments", "run"]
 NAME = "return-light"
 HELP = ("Doppler-shifted return light of a launch at the projector: wavelength shift, separation time, "
         "collected photon rates (wave optics), backgrounds, point-ahead; adds columns to the launch folder.")
+EXAMPLES = ("lightsail return-light launch-out --separation 1nm --subaperture 10cm --json",
+            "lightsail return-light launch-out --segment-size 100m --figure-rms 20nm --figure-correlation 5cm")
 
 
 def add_arguments(parser) -> None:
@@ -28,9 +30,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("launch_dir", nargs="?", default="launch-out", metavar="LAUNCH_DIR",
                         help="folder written by `lightsail launch` (default: ./launch-out)")
     parser.add_argument("--separation", type=positive_quantity("m", "--separation"), default=1e-9,
-                        help="spectral separation the shift must exceed (filter width or linewidth), default 1nm")
+                        help="spectral separation [m] the shift must exceed (filter width or linewidth), default 1nm")
     parser.add_argument("--subaperture", type=positive_quantity("m", "--subaperture"), default=0.1,
-                        help="wave-front-sensor sub-aperture side (default 10cm)")
+                        help="wave-front-sensor sub-aperture side [m] (default 10cm)")
     parser.add_argument("--nodes", type=int, default=16,
                         help="initial wave-optics distances (log-spaced, default 16), refined to --tolerance")
     parser.add_argument("--tolerance", type=float, default=2e-3,
@@ -40,20 +42,21 @@ def add_arguments(parser) -> None:
     parser.add_argument("--n", type=int, default=256, help="samples across the projector window (default 256)")
     parser.add_argument("--n-sail", type=int, default=256, help="samples across the sail window (default 256)")
     parser.add_argument("--segment-size", type=positive_quantity("m", "--segment-size"), default=None,
-                        help="hexagonal segment flat-to-flat size (default: a circular projector)")
-    parser.add_argument("--gap", type=quantity("m", "--gap"), default=0.0, help="segment gap (default 0)")
+                        help="hexagonal segment flat-to-flat size [m] (default: a circular projector)")
+    parser.add_argument("--gap", type=quantity("m", "--gap"), default=0.0, help="segment gap [m] (default 0)")
     parser.add_argument("--filter-bandwidth", type=positive_quantity("m", "--filter-bandwidth"), default=None,
-                        help="top-hat filter full width centred on the return (default: the separation)")
+                        help="top-hat filter full width [m] centred on the return (default: the separation)")
     parser.add_argument("--optical-density", type=float, default=6.0, help="filter out-of-band OD (default 6)")
     parser.add_argument("--backscatter", type=float, default=1e-6,
                         help="fraction of the laser power scattered into the sensor at λ0 (default 1e-6, placeholder)")
-    parser.add_argument("--diffuse-fraction", type=float, default=0.0, help="fraction of R scattered diffusely")
-    parser.add_argument("--diffuse", default="lambertian", choices=("lambertian", "gaussian"))
+    parser.add_argument("--diffuse-fraction", type=float, default=0.0, help="fraction of R scattered diffusely [1]")
+    parser.add_argument("--diffuse", default="lambertian", choices=("lambertian", "gaussian"),
+                        help="diffuse lobe shape")
     parser.add_argument("--diffuse-width", type=angle("--diffuse-width"), default=0.0,
-                        help="rms angle of a gaussian diffuse lobe")
-    parser.add_argument("--figure-rms", type=quantity("m", "--figure-rms"), default=0.0, help="sail surface rms")
+                        help="rms angle of a gaussian diffuse lobe [rad], e.g. 5deg")
+    parser.add_argument("--figure-rms", type=quantity("m", "--figure-rms"), default=0.0, help="sail surface rms [m], e.g. 20nm")
     parser.add_argument("--figure-correlation", type=quantity("m", "--figure-correlation"), default=0.0,
-                        help="correlation length of the sail figure error")
+                        help="correlation length of the sail figure error [m], e.g. 5cm")
     parser.add_argument("--seed", type=int, default=20260606, help="seed of the figure-error draws")
     parser.add_argument("--latitude", type=angle("--latitude", "deg"), default=32.0, metavar="ANGLE",
                         help="projector latitude, with its unit (default 32deg)")
@@ -63,7 +66,6 @@ def add_arguments(parser) -> None:
                         help="zenith angle for θ0, with its unit: 30deg, 0.5rad (default 0deg)")
     parser.add_argument("--no-plot", action="store_true", help="do not write return_light.png")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
-    parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
 
 
 def _options(args) -> dict:
@@ -105,11 +107,11 @@ def _human(s: dict, folder) -> str:
 def run(args) -> int:
     """Run ``lightsail return-light``; bad input raises an InputError (exit 2)."""
     from lightsail.output import dumps_json
-    from lightsail.progress import bar
+    from lightsail.progress import from_args
     from lightsail.return_light import return_light
 
-    progress = None if args.quiet else bar("return-light: wave optics")
-    result = return_light(args.launch_dir, progress=progress, **_options(args))
+    with from_args(args, "return-light: wave-optics distances", unit="distance", grows=True) as progress:
+        result = return_light(args.launch_dir, progress=progress, **_options(args))
     result.write(args.launch_dir, plot=not args.no_plot)
     if args.json:
         print(dumps_json({k: v for k, v in result.summary.items() if k != "nodes"}))
