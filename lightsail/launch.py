@@ -39,7 +39,7 @@ import numpy as np
 
 from lightsail.eta import NumericalOptions, alpha_switch_distance, make_eta, source_label
 
-__all__ = ["LaunchRun", "LaunchResult", "launch", "run_launch", "launch_summary", "trajectory_table", "alpha_switch_crossing", "column_units", "ETA_LEVELS", "G0", "OUTPUT_PATTERNS"]
+__all__ = ["LaunchRun", "LaunchResult", "launch", "launch_title", "run_launch", "launch_summary", "trajectory_table", "alpha_switch_crossing", "column_units", "ETA_LEVELS", "G0", "OUTPUT_PATTERNS"]
 
 G0 = 9.80665  # standard gravity [m/s²] (CGPM 1901), for accelerations in g
 ETA_LEVELS = (0.9, 0.5, 0.1)
@@ -190,7 +190,7 @@ class LaunchResult:
         """The Fig.-3-style panels as a matplotlib Figure (also saved to ``path`` if given)."""
         from lightsail.figures import launch_figure, save_figure
 
-        fig = launch_figure(self.runs, title=title)
+        fig = launch_figure(self.runs, title=title or self.summary.get("title"))
         if path is not None:
             save_figure(fig, path)
         return fig
@@ -215,6 +215,31 @@ class LaunchResult:
             writers["launch.png"] = lambda p: self.plot(p)
         writers["summary.json"] = lambda p: atomic_write_json(p, self.summary_at(folder))
         return write_folder(folder, writers, last="summary.json", managed=OUTPUT_PATTERNS)
+
+
+def launch_title(name: str, overrides: dict, eta_a_record: dict | None = None, numerical=None) -> str:
+    """What was run, for titles and ``summary["title"]``: the scenario's name, every key
+    changed from it with its unit, η_a with its source when not the scenario's, and the
+    numerical η's aperture when it is not circular."""
+    from kinematics import FIELDS
+    from lightsail.units import si_text
+
+    parts = [name]
+    changes = [f"{k} = {v if isinstance(v, str) else si_text(v, FIELDS.get(k, ('',))[0])}"
+               for k, v in overrides.items()]
+    if changes:
+        parts.append("changed: " + ", ".join(changes))
+    if eta_a_record:
+        how = eta_a_record["source"].split(":")[0]
+        if how == "atmosphere":
+            how = (f"HV5/7 with AO, {si_text(eta_a_record['segment_size_m'], 'm')} segments, zenith "
+                   f"{math.degrees(eta_a_record['zenith_rad']):.3g}°")
+        parts.append(f"η_a = {eta_a_record['eta_a']:.3g} ({how})")
+    if numerical is not None and numerical.aperture != "circular":
+        opts = dict(numerical.aperture_options)
+        size = f", {si_text(opts['segment_size'], 'm')} segments" if "segment_size" in opts else ""
+        parts.append(f"{numerical.aperture} aperture{size}")
+    return "; ".join(parts)
 
 
 def launch(scenario=None, *, eta="numerical", compare=("closed-form",), numerical: NumericalOptions | None = None,
@@ -263,5 +288,6 @@ def launch(scenario=None, *, eta="numerical", compare=("closed-form",), numerica
     prov = provenance()
     summary = {**per_run[0], "runs": per_run, "scenario": s.as_dict(), "out_dir": None, "columns": column_units(),
                "provenance": prov, "version": prov["version"],
-               "eta_a_source": record or {"source": "scenario", "eta_a": s.eta_a}}
+               "eta_a_source": record or {"source": "scenario", "eta_a": s.eta_a},
+               "title": launch_title(s.name, overrides, record, numerical if "numerical" in specs else None)}
     return LaunchResult(runs, summary, s)

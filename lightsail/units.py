@@ -29,7 +29,7 @@ import astropy.units as u
 
 from lightsail.errors import UnitError
 
-__all__ = ["to_si", "positive_si", "needs_unit", "unit_example", "quantity", "positive_quantity", "angle",
+__all__ = ["to_si", "positive_si", "si_text", "needs_unit", "unit_example", "quantity", "positive_quantity", "angle",
            "positive_int", "key_values", "si_or_text", "duration"]
 
 _EXAMPLES = MappingProxyType({
@@ -51,6 +51,24 @@ _UNIT_EXAMPLES = MappingProxyType({
     "K": "100K", "1 / m": "100/m", "m(1/3)": "1e-13m(1/3)", "1 / m(2/3)": "1.7e-14m(-2/3)",
 })
 """Fallback example values by SI unit."""
+
+
+_PREFIXES = {-15: "f", -12: "p", -9: "n", -6: "µ", -3: "m", 0: "", 3: "k", 6: "M", 9: "G", 12: "T"}
+_PREFIXED = ("m", "s", "rad", "W", "K", "J", "g")  # units an SI prefix reads well on (nm, µrad, GW)
+
+
+def si_text(value: float, unit: str = "") -> str:
+    """An SI value for people: a prefix on the common units (1e-9, "m" -> "1 nm";
+    1e11, "W" -> "100 GW"), else the number and its unit; "inf" stays."""
+    import math
+
+    unit = str(unit or "")
+    if not math.isfinite(value):
+        return f"{value} {unit}".strip()
+    if unit not in _PREFIXED or value == 0:
+        return f"{value:g} {unit}".strip()
+    exp = min(max(3 * math.floor(math.log10(abs(value)) / 3), -15), 12)
+    return f"{value / 10**exp:g} {_PREFIXES[exp]}{unit}"
 
 
 def needs_unit(unit) -> bool:

@@ -136,7 +136,7 @@ def _log(args, text: str) -> None:
 
 
 def _human(summary: dict) -> str:
-    lines = [f"launch: {summary['scenario']['name']}"]
+    lines = [f"launch: {summary.get('title') or summary['scenario']['name']}"]
     for s in summary["runs"]:
         t_sw = f"{s['t_alpha_switch_s']:.1f} s" if s["t_alpha_switch_s"] is not None else "not crossed"
         t_vf = f"{s['t_vf_s']:.1f} s" if s["t_vf_s"] is not None else "not reached"
