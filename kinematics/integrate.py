@@ -27,7 +27,7 @@ from scipy.integrate import solve_ivp
 from .rhs import C, launch_rhs, state_from_velocity
 from .scenario import Scenario
 
-__all__ = ["COLUMNS", "IntegrationError", "LaunchEvents", "Trajectory", "integrate_launch",
+__all__ = ["COLUMNS", "IntegrationError", "OutputSizeError", "LaunchEvents", "Trajectory", "integrate_launch",
            "integrate_fixed_step", "derived_columns", "eta_array"]
 
 COLUMNS = {
@@ -214,6 +214,20 @@ def _event(fun, *, terminal=False, direction=0.0):
     return fun
 
 
+class OutputSizeError(ValueError):
+    """The output sampling would hold more samples than allowed (``max_samples``)."""
+
+
+def _check_samples(t_stop: float, dt_out: float, output_times, max_samples) -> None:
+    if max_samples is None or output_times is not None or not dt_out > 0:
+        return
+    n = t_stop / dt_out + 2
+    if n > max_samples:
+        raise OutputSizeError(f"dt_out = {dt_out:.6g} s over the {t_stop:.6g} s launch gives {n:.4g} output samples, "
+                              f"more than the {max_samples:.4g} allowed; use dt_out >= "
+                              f"{t_stop / max(max_samples - 2, 1):.3g} s")
+
+
 def _output_times(t_stop: float, dt_out: float, output_times) -> np.ndarray:
     if output_times is None:
         if not dt_out > 0:
@@ -229,7 +243,8 @@ def _output_times(t_stop: float, dt_out: float, output_times) -> np.ndarray:
 
 def integrate_launch(scenario: Scenario, eta, *, t_end=None, dt_out: float = 1.0, output_times=None,
                      stop_at_vf: bool = True, breakpoints=(), switch_events=(), eta_levels=(),
-                     rtol: float = 1e-11, atol_z: float = 1e-6, max_step=None, progress=None) -> Trajectory:
+                     rtol: float = 1e-11, atol_z: float = 1e-6, max_step=None, progress=None,
+                     max_samples=None) -> Trajectory:
     """Integrate seed eqs. 7–12 with scipy's DOP853 (8th order, error-controlled).
 
     Parameters
@@ -261,6 +276,9 @@ def integrate_launch(scenario: Scenario, eta, *, t_end=None, dt_out: float = 1.0
         Largest step [s]; default (t_end)/20, so no feature of η is stepped over.
     progress : callable, optional
         ``progress(done, total)`` in whole seconds of launch time.
+    max_samples : int, optional
+        Most output samples allowed (a memory bound checked once the stop time is
+        known, before the output arrays are allocated).
 
     Returns
     -------
@@ -270,6 +288,8 @@ def integrate_launch(scenario: Scenario, eta, *, t_end=None, dt_out: float = 1.0
     ------
     IntegrationError
         If the solver fails or η leaves [0, 1].
+    OutputSizeError
+        If the output would hold more than ``max_samples`` samples.
 
     References
     ----------
@@ -298,6 +318,7 @@ def integrate_launch(scenario: Scenario, eta, *, t_end=None, dt_out: float = 1.0
             break
         pending.pop(0)  # stopped at a breakpoint: restart from there
         t0, y0 = float(sol.t[-1]), sol.y[:, -1]
+    _check_samples(float(segments[-1][0]), dt_out, output_times, max_samples)
     times = _output_times(float(segments[-1][0]), dt_out, output_times)
     y = _evaluate_dense(segments, times)
     events = log.events(float(segments[-1][0]), t_end, stop_at_vf, breakpoints)

@@ -4,8 +4,8 @@ Each subcommand is a module in :mod:`lightsail.commands` defining ``NAME``, ``HE
 ``add_arguments(parser)`` and ``run(args) -> int``; they are discovered, so adding a
 subcommand touches no shared file. Exit codes (:mod:`lightsail.errors`): 0 success,
 1 failed validation checks, 2 bad input (one line ``lightsail <cmd>: error: ...``),
-3 a solver or internal failure (said to be one, with how to report it), 130 interrupted,
-141 stdout's reader closed the pipe (``lightsail plan | head``: no message). Each
+3 a solver or internal failure (said to be one, with how to report it), 130 interrupted
+(Ctrl-C), 143 terminated (SIGTERM), 141 stdout's reader closed the pipe (``lightsail plan | head``: no message). Each
 subcommand's ``EXAMPLES`` (command lines) end its ``--help``; every subcommand takes
 ``--quiet`` and ``--progress`` (:func:`lightsail.progress.add_progress_arguments`).
 """
@@ -14,7 +14,9 @@ import argparse
 import importlib
 import os
 import pkgutil
+import signal
 import sys
+import threading
 
 import lightsail.commands as _commands
 from lightsail.commands import OneLineParser, run_command
@@ -81,11 +83,42 @@ def _quiet_stdout() -> None:
         os.close(devnull)
 
 
+def _on_signal(signum, frame):
+    """SIGINT -> KeyboardInterrupt, SIGTERM -> :class:`~lightsail.errors.Terminated`, once:
+    later signals are ignored so the cleanup the exception runs (temporary files) completes."""
+    from lightsail.errors import Terminated
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN)
+    raise KeyboardInterrupt if signum == signal.SIGINT else Terminated()
+
+
 def main(argv=None) -> int:
-    """Entry point; returns the exit code (see the module notes)."""
+    """Entry point; returns the exit code (see the module notes). SIGINT (Ctrl-C) and
+    SIGTERM at any time after the start end the command with one line on stderr, its
+    temporary files and folders removed, and exit 130 / 143 (handlers installed here,
+    the previous ones restored on return)."""
+    if threading.current_thread() is not threading.main_thread():
+        return _main(argv)
+    old = {sig: signal.signal(sig, _on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
-        parser = build_parser()
-        args = parser.parse_args(argv)
+        return _main(argv)
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, signal.SIG_DFL if handler is None else handler)
+
+
+def _main(argv) -> int:
+    from lightsail.errors import Terminated, report
+
+    try:
+        try:
+            parser = build_parser()
+            args = parser.parse_args(argv)
+        except (KeyboardInterrupt, Terminated) as e:  # during the imports or parsing
+            code, text = report(e, "")
+            print(text, file=sys.stderr)
+            return code
         if not hasattr(args, "_run"):
             parser.print_help()
             return 2

@@ -14,7 +14,9 @@ solver failure          :class:`SolverError`, ``kinematics.IntegrationError``   
 internal failure (bug)  :class:`InternalError` and anything else: ``KeyError``,          3
                         ``TypeError``, ``AttributeError``, ... -- never reported as
                         a typo of the user
-interrupted             ``KeyboardInterrupt``                                        130
+interrupted             ``KeyboardInterrupt`` (Ctrl-C, SIGINT)                       130
+terminated              :class:`Terminated` (SIGTERM, raised by the handler that     143
+                        :func:`lightsail.cli.main` installs)
 ======================  =======================================================  ====
 
 ``kinematics.IntegrationError`` derives from ``ValueError`` (its package's choice), so
@@ -30,11 +32,13 @@ import traceback
 from waveoptics.errors import ParameterError, SamplingError
 
 __all__ = ["ParameterError", "SamplingError", "InputError", "UnitError", "ConfigError", "SolverError",
-           "InternalError", "EXIT_BAD_INPUT", "EXIT_FAILURE", "EXIT_INTERRUPTED", "classify", "report"]
+           "InternalError", "Terminated", "EXIT_BAD_INPUT", "EXIT_FAILURE", "EXIT_INTERRUPTED", "EXIT_TERMINATED",
+           "classify", "report"]
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILURE = 3
 EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143  # 128 + SIGTERM, what a shell reports for a process killed by it
 REPORT_HINT = ("this is a bug, not bad input: please report it to the lightsail-optics issue tracker with the "
                "command line, the output of `lightsail --version` and the traceback below")
 
@@ -59,6 +63,11 @@ class InternalError(RuntimeError):
     """An internal inconsistency (a bug)."""
 
 
+class Terminated(BaseException):
+    """SIGTERM arrived (raised by the CLI's handler, so every ``finally`` and the
+    temporary-file cleanup of :mod:`lightsail.output` run as for Ctrl-C)."""
+
+
 def _is_solver_failure(exc: BaseException) -> bool:
     from kinematics import IntegrationError
 
@@ -66,9 +75,11 @@ def _is_solver_failure(exc: BaseException) -> bool:
 
 
 def classify(exc: BaseException) -> str:
-    """``"input"``, ``"solver"``, ``"internal"`` or ``"interrupted"`` (see the module table)."""
+    """``"input"``, ``"solver"``, ``"internal"``, ``"interrupted"`` or ``"terminated"`` (module table)."""
     if isinstance(exc, KeyboardInterrupt):
         return "interrupted"
+    if isinstance(exc, Terminated):
+        return "terminated"
     if _is_solver_failure(exc):
         return "solver"
     if isinstance(exc, (ValueError, OSError)) and not isinstance(exc, InternalError):
@@ -89,6 +100,8 @@ def report(exc: BaseException, command: str) -> tuple:
     kind, prog = classify(exc), f"lightsail {command}".rstrip()
     if kind == "interrupted":
         return EXIT_INTERRUPTED, f"{prog}: interrupted"
+    if kind == "terminated":
+        return EXIT_TERMINATED, f"{prog}: terminated (SIGTERM); temporary files removed"
     if kind == "input":
         return EXIT_BAD_INPUT, f"{prog}: error: {one_line(exc)}"
     if kind == "solver":

@@ -45,7 +45,7 @@ G0 = 9.80665  # standard gravity [m/s²] (CGPM 1901), for accelerations in g
 ETA_LEVELS = (0.9, 0.5, 0.1)
 OUTPUT_PATTERNS = ("timeseries*.ecsv", "timeseries*.csv", "eta_numerical.ecsv", "launch.png", "summary.json",
                    "scenario.toml")
-"""Files a launch writes into its folder (earlier ones not rewritten are removed)."""
+"""Files a launch writes into its folder (the folder is replaced whole: none is left from an earlier run)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -71,7 +71,8 @@ class LaunchRun:
     z_switch: float = math.nan
 
 
-def run_launch(scenario, eta, label: str, *, dt_out: float = 1.0, stop_at_vf: bool = True) -> LaunchRun:
+def run_launch(scenario, eta, label: str, *, dt_out: float = 1.0, stop_at_vf: bool = True,
+               max_samples=None) -> LaunchRun:
     """Integrate one launch with η-level events. Only a source with a kink (the closed
     form's branch switch) imposes a solver breakpoint; the time the sail passes Parkin's
     α switch is recorded for every source (a located event, no restart)."""
@@ -82,7 +83,7 @@ def run_launch(scenario, eta, label: str, *, dt_out: float = 1.0, stop_at_vf: bo
     switch = () if z_sw in breakpoints else (lambda z: z - z_sw,)
     start = time.perf_counter()
     tr = integrate_launch(scenario, eta, dt_out=dt_out, stop_at_vf=stop_at_vf, breakpoints=breakpoints,
-                          switch_events=switch, eta_levels=ETA_LEVELS)
+                          switch_events=switch, eta_levels=ETA_LEVELS, max_samples=max_samples)
     return LaunchRun(label, eta, tr, time.perf_counter() - start, z_sw)
 
 
@@ -195,10 +196,13 @@ class LaunchResult:
             save_figure(fig, path)
         return fig
 
-    def write(self, folder, *, plot: bool = True) -> list:
-        """Write the launch folder (module notes) atomically, ``summary.json`` last;
-        files an earlier launch left under these names but not written now are
-        removed. Returns the written paths."""
+    def write(self, folder, *, plot: bool = True, extra=None, overwrite: bool = False) -> list:
+        """Write the launch folder (module notes) by :func:`lightsail.output.write_folder`:
+        complete in a temporary folder, then swapped in by one atomic rename, so a
+        folder a launch made is replaced whole and a folder the user made is refused
+        unless ``overwrite`` (then the files are written into it, others kept).
+        ``extra`` maps further file names to writers (``throttled.csv``). Returns the
+        written paths."""
         from lightsail.output import atomic_write_json, atomic_write_text, write_folder
         from lightsail.scenario import scenario_toml
 
@@ -213,8 +217,9 @@ class LaunchResult:
         writers["scenario.toml"] = lambda p: atomic_write_text(p, scenario_toml(self.scenario))
         if plot:
             writers["launch.png"] = lambda p: self.plot(p)
+        writers.update(extra or {})
         writers["summary.json"] = lambda p: atomic_write_json(p, self.summary_at(folder))
-        return write_folder(folder, writers, last="summary.json", managed=OUTPUT_PATTERNS)
+        return write_folder(folder, writers, last="summary.json", command="launch", overwrite=overwrite)
 
 
 def launch_title(name: str, overrides: dict, eta_a_record: dict | None = None, numerical=None) -> str:
@@ -244,7 +249,7 @@ def launch_title(name: str, overrides: dict, eta_a_record: dict | None = None, n
 
 def launch(scenario=None, *, eta="numerical", compare=("closed-form",), numerical: NumericalOptions | None = None,
            eta_a="scenario", ao=None, dt_out: float = 1.0, stop_at_vf: bool = True, progress=None,
-           **overrides) -> LaunchResult:
+           max_samples=None, **overrides) -> LaunchResult:
     """Integrate the launch with η source ``eta`` and the ``compare`` sources beside it.
 
     Parameters
@@ -267,6 +272,9 @@ def launch(scenario=None, *, eta="numerical", compare=("closed-form",), numerica
         Stop at v_f (the seed's loop condition).
     progress : callable(done, total), optional
         Progress of the numerical table.
+    max_samples : int, optional
+        Most output samples per run (a memory bound; ``kinematics.integrate.OutputSizeError``,
+        bad input, when the stop time over ``dt_out`` gives more).
     **overrides
         Scenario keys with units, e.g. ``laser_power="100 GW"``, ``t_end="300 s"``.
 
@@ -283,7 +291,8 @@ def launch(scenario=None, *, eta="numerical", compare=("closed-form",), numerica
     s = with_overrides(s, {"eta_a": value}) if record else s
     specs = [eta] + [c for c in compare if c != eta]
     sources = [(source_label(spec, numerical), make_eta(spec, s, numerical, progress=progress)) for spec in specs]
-    runs = tuple(run_launch(s, e, label, dt_out=dt_out, stop_at_vf=stop_at_vf) for label, e in sources)
+    runs = tuple(run_launch(s, e, label, dt_out=dt_out, stop_at_vf=stop_at_vf, max_samples=max_samples)
+                 for label, e in sources)
     per_run = [launch_summary(r) for r in runs]
     prov = provenance()
     summary = {**per_run[0], "runs": per_run, "scenario": s.as_dict(), "out_dir": None, "columns": column_units(),

@@ -1,5 +1,6 @@
 """Provenance recorded in every output: package and library versions, git revision,
-FFT backend, machine."""
+FFT backend and its threads, BLAS/OpenMP thread pools, machine, and the time (which
+writers that must be byte-reproducible, the FITS screens, leave out unless asked)."""
 
 import os
 import platform
@@ -28,15 +29,39 @@ def provenance() -> dict:
 
     import waveoptics
 
-    try:
-        import pyfftw
-        fftw = pyfftw.__version__
-    except ImportError:
-        fftw = None
     return {
         "package": "lightsail-optics", "version": waveoptics.__version__, "git_revision": git_revision(),
         "python": platform.python_version(), "numpy": numpy.__version__, "scipy": scipy.__version__,
-        "astropy": astropy.__version__, "pyfftw": fftw,
-        "machine": platform.machine(), "processor": platform.processor() or platform.machine(),
+        "astropy": astropy.__version__, "pyfftw": _version("pyfftw"), "matplotlib": _version("matplotlib"),
+        **_compute(), "machine": platform.machine(), "processor": platform.processor() or platform.machine(),
         "cpu_count": os.cpu_count(), "created_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
     }
+
+
+def _version(name: str) -> str | None:
+    """An installed distribution's version, without importing it (None if absent)."""
+    from importlib import metadata
+
+    try:
+        return metadata.version(name)
+    except metadata.PackageNotFoundError:
+        return None
+
+
+def _compute() -> dict:
+    """The FFT backend in use (name, planner effort, threads) and the BLAS/OpenMP thread pools."""
+    from waveoptics import _fft
+
+    try:
+        backend = _fft.get_backend()
+        fft = {"fft_backend": backend.describe(), "fft_threads": getattr(backend, "threads", None)}
+    except Exception as e:  # noqa: BLE001 - provenance must not fail a run; say what went wrong
+        fft = {"fft_backend": f"unknown ({type(e).__name__}: {e})", "fft_threads": None}
+    try:
+        from threadpoolctl import threadpool_info
+
+        pools = [f"{p.get('internal_api')} {p.get('version')} ({p.get('num_threads')} threads)"
+                 for p in threadpool_info()]
+    except Exception:  # noqa: BLE001 - threadpoolctl missing or a library it cannot query
+        pools = None
+    return {**fft, "thread_pools": pools}

@@ -1,17 +1,47 @@
-"""Output files and folders, written atomically: each file goes to a temporary name in
-its target folder and is renamed into place; a folder of outputs is written into a
-temporary folder beside it and its files moved in one rename each, the file that marks
-it whole (``summary.json``) last. An error or Ctrl-C never leaves a half-written result."""
+"""Output files and folders, written atomically and never over what the command did not make.
+
+Files: each file goes to a temporary name in its target folder and is renamed into
+place (:func:`atomic_path`). A target that exists and is not a regular file (a symbolic
+link, FIFO, socket, device or folder) is refused, never replaced by a plain file.
+
+Folders (:func:`write_folder`): the complete new folder is written into a temporary
+folder beside the target, with a marker file :data:`MARKER` naming the command and
+version that made it, then swapped in by one atomic rename. Rules:
+
+* a missing target is created (rename of the complete folder);
+* a target folder that is empty, or carries the marker of one of the accepted commands,
+  is replaced whole: Linux ``renameat2(RENAME_EXCHANGE)`` (through ctypes) swaps the two
+  folders in one step and the old one is then deleted. Fallback where the call or the
+  file system does not have it: rename the old folder aside, rename the new one in,
+  delete the old one (signals held during the two renames; a crash between them leaves
+  the old folder whole as ``.NAME.old-*`` beside the target and no target);
+* any other existing folder (one the user made or filled) is refused unless
+  ``overwrite``: then the files are moved into it one rename each (``last`` last),
+  files of other names are kept, and no marker is added (it stays the user's folder).
+
+:func:`check_output_file` and :func:`check_output_folder` apply the same rules up
+front, before any computation, so a command refuses in its first milliseconds;
+:func:`check_distinct` refuses two outputs naming the same file. An error, Ctrl-C or
+SIGTERM never leaves a half-written result or a temporary file (the temporary paths
+are removed on every exception, including :class:`lightsail.errors.Terminated`).
+"""
 
 import contextlib
+import errno
 import json
 import os
 import shutil
+import signal
+import stat
 import tempfile
+import threading
 from pathlib import Path
 
 __all__ = ["atomic_write_bytes", "atomic_write_text", "atomic_write_json", "atomic_path", "dumps_json",
-           "write_folder"]
+           "write_folder", "check_output_file", "check_output_folder", "check_distinct", "is_marked", "MARKER"]
+
+MARKER = ".lightsail-output.json"
+"""Marker file of a folder written by a ``lightsail`` command: {"command", "version"}."""
 
 
 @contextlib.contextmanager
@@ -23,6 +53,7 @@ def atomic_path(path):
     detection by extension still works.
     """
     path = Path(path)
+    _refuse_special(path, "output")
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
     os.close(fd)
@@ -86,37 +117,205 @@ def _clean(obj):
     return obj
 
 
-def write_folder(out_dir, writers: dict, *, last: str, managed=()) -> list:
-    """Write a folder of outputs: ``writers`` maps file name -> ``write(path)``; all are
-    written into a temporary folder beside ``out_dir``, then moved in (each rename
-    atomic), ``last`` after the others. Files in ``out_dir`` matching a ``managed``
-    glob pattern and not written now (left by an earlier run) are removed; other
-    files are left alone. Returns the written paths.
+def _refuse_special(path: Path, option: str) -> os.stat_result | None:
+    """lstat of ``path`` (None if missing); refuse a link, FIFO, socket or device."""
+    from lightsail.errors import InputError
+
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError:
+        return None
+    except OSError as e:
+        raise InputError(f"{option} {path}: {e.strerror}") from e
+    if stat.S_ISLNK(st.st_mode):
+        raise InputError(f"{option} {path} is a symbolic link; outputs are never written through links: "
+                         "give the target's own path or a new name")
+    if not (stat.S_ISREG(st.st_mode) or stat.S_ISDIR(st.st_mode)):
+        raise InputError(f"{option} {path} is not a regular file (a FIFO, socket or device); give a file name")
+    return st
+
+
+def _nonempty(text, option: str) -> Path:
+    from lightsail.errors import InputError
+
+    if text is None or not str(text).strip():
+        raise InputError(f"{option} is empty; give a file or folder name")
+    return Path(str(text))
+
+
+def check_output_file(path, option: str = "--out", *, overwrite: bool = False) -> Path:
+    """Refuse an output file name before any work: empty, a folder, a link/FIFO/device,
+    or an existing file without ``overwrite``. Returns the path."""
+    from lightsail.errors import InputError
+
+    path = _nonempty(path, option)
+    st = _refuse_special(path, option)
+    if st is not None and stat.S_ISDIR(st.st_mode):
+        raise InputError(f"{option} {path} is a folder; give a file name")
+    if st is not None and not overwrite:
+        raise InputError(f"{option} {path} exists; pass --overwrite to replace it, or give a new name")
+    if path.parent.exists() and not path.parent.is_dir():
+        raise InputError(f"{option} {path}: {path.parent} is not a folder")
+    return path
+
+
+def is_marked(folder, accept=None) -> bool:
+    """True if ``folder`` carries :data:`MARKER` written by a command in ``accept``
+    (None: any lightsail command)."""
+    try:
+        record = json.loads((Path(folder) / MARKER).read_text(encoding="utf-8"))
+    except (OSError, ValueError, UnicodeDecodeError):
+        return False
+    if not isinstance(record, dict) or not isinstance(record.get("command"), str):
+        return False
+    return accept is None or record["command"] in accept
+
+
+def _folder_mode(path: Path, option: str, accept, overwrite: bool) -> str:
+    """"new", "replace" or "merge" for an output folder (module rules); refusals raise."""
+    from lightsail.errors import InputError
+
+    st = _refuse_special(path, option)
+    if st is None:
+        return "new"
+    if not stat.S_ISDIR(st.st_mode):
+        raise InputError(f"{option} {path} exists and is not a folder; give a folder name")
+    here = Path.cwd().resolve()
+    real = path.resolve()
+    if real == here or real in here.parents:
+        if overwrite:
+            return "merge"
+        raise InputError(f"{option} {path} is the current folder or above it; give a new folder name")
+    entries = os.listdir(path)
+    if not entries or is_marked(path, accept):
+        return "replace"
+    if overwrite:
+        return "merge"
+    names = ", ".join(sorted(entries)[:3]) + (", ..." if len(entries) > 3 else "")
+    raise InputError(f"{option} {path} is a folder lightsail did not make (no {MARKER}; holds {names}); "
+                     "pass --overwrite to write into it (files of the same names replaced, others kept) "
+                     "or give a new folder")
+
+
+def check_output_folder(path, option: str = "--out", *, command: str, overwrite: bool = False,
+                        accept=None) -> Path:
+    """Refuse an output folder before any work (module rules). Returns the path."""
+    path = _nonempty(path, option)
+    _folder_mode(path, option, tuple(accept or (command,)), overwrite)
+    return path
+
+
+def check_distinct(*pairs) -> None:
+    """Refuse two outputs (``(option, path)`` pairs, None paths ignored) naming one file."""
+    from lightsail.errors import InputError
+
+    seen = {}
+    for option, path in pairs:
+        if path is None or not str(path).strip():
+            continue
+        key = os.path.realpath(os.path.abspath(str(path)))
+        if key in seen:
+            raise InputError(f"{seen[key]} and {option} name the same file {path}; give two different names")
+        seen[key] = option
+
+
+@contextlib.contextmanager
+def _signals_held():
+    """Hold SIGINT/SIGTERM (delivered after the block) in the main thread."""
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+_RENAME_EXCHANGE = 2
+_AT_FDCWD = -100
+
+
+def exchange(a, b) -> bool:
+    """Swap paths ``a`` and ``b`` atomically (Linux ``renameat2(RENAME_EXCHANGE)``);
+    False where the C library or the file system does not offer it."""
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        fn = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    fn.restype = ctypes.c_int
+    if fn(_AT_FDCWD, os.fsencode(str(a)), _AT_FDCWD, os.fsencode(str(b)), _RENAME_EXCHANGE) == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in (errno.ENOSYS, errno.EINVAL, errno.EOPNOTSUPP, errno.ENOTSUP):
+        return False
+    raise OSError(err, os.strerror(err), str(b))
+
+
+def _swap_in(tmp: Path, out_dir: Path, fallback: bool = False) -> None:
+    """Replace folder ``out_dir`` by the complete folder ``tmp`` (module rules)."""
+    if not fallback and exchange(tmp, out_dir):
+        shutil.rmtree(tmp, ignore_errors=True)  # tmp now holds the old folder
+        return
+    old = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.old-", dir=out_dir.parent))
+    with _signals_held():
+        os.rename(out_dir, old / "x")
+        os.rename(tmp, out_dir)
+    shutil.rmtree(old, ignore_errors=True)
+
+
+def _marker(command: str) -> str:
+    from waveoptics import __version__
+
+    return dumps_json({"command": command, "version": __version__,
+                       "note": "written by lightsail; the command may replace this folder whole"}) + "\n"
+
+
+def write_folder(out_dir, writers: dict, *, last: str, command: str = "launch", overwrite: bool = False,
+                 accept=None, base=None, option: str = "--out") -> list:
+    """Write a folder of outputs by the module rules: ``writers`` maps file name ->
+    ``write(path)``; all are written into a temporary folder beside ``out_dir`` (a copy
+    of folder ``base`` first, when given: an update of an existing folder), with the
+    marker of ``command``, then swapped in whole (or, for a folder the user made and
+    ``overwrite``, moved in one file at a time, ``last`` after the others). Folders
+    marked by a command in ``accept`` (default: ``command``) may be replaced.
+    Returns the written paths.
 
     Raises
     ------
     lightsail.errors.InputError
-        If ``out_dir`` exists and is not a folder.
+        If ``out_dir`` is not a folder, a link, or a folder lightsail did not make
+        (without ``overwrite``).
     """
-    from lightsail.errors import InputError
-
-    out_dir = Path(out_dir)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise InputError(f"--out {out_dir} exists and is not a folder; give a folder name")
+    out_dir = _nonempty(out_dir, option)
+    mode = _folder_mode(out_dir, option, tuple(accept or (command,)), overwrite)
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
     try:
+        if base is not None and mode != "merge":
+            shutil.rmtree(tmp)
+            shutil.copytree(base, tmp, symlinks=True)
         for name, write in writers.items():
             write(tmp / name)
-        out_dir.mkdir(parents=True, exist_ok=True)
         names = sorted(n for n in writers if n != last) + ([last] if last in writers else [])
-        stale = {p.name for pattern in managed for p in out_dir.glob(pattern) if p.is_file()} - set(names)
-        for name in stale:
-            (out_dir / name).unlink()
-        mode = 0o666 & ~_umask()  # mkstemp files are 0600; give them the usual mode
+        mode_bits = 0o666 & ~_umask()  # mkstemp files are 0600; give them the usual mode
         for name in names:
-            os.chmod(tmp / name, mode)
-            os.replace(tmp / name, out_dir / name)
+            os.chmod(tmp / name, mode_bits)
+        if mode == "merge":
+            for name in names:
+                os.replace(tmp / name, out_dir / name)
+            return [out_dir / n for n in names]
+        (tmp / MARKER).write_text(_marker(command), encoding="utf-8")
+        os.chmod(tmp / MARKER, mode_bits)
+        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes 0700
+        if mode == "new":
+            os.rename(tmp, out_dir)
+        else:
+            _swap_in(tmp, out_dir)
         return [out_dir / n for n in names]
     finally:
         shutil.rmtree(tmp, ignore_errors=True)

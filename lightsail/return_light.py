@@ -102,6 +102,25 @@ class ReturnOptions:
                 raise InputError(f"{key} must be > 0, got {getattr(self, key)!r}")
         if self.n_nodes < 2:
             raise InputError(f"n_nodes must be >= 2 wave-optics distances, got {self.n_nodes}")
+        if self.max_nodes < self.n_nodes:
+            raise InputError(f"max_nodes ({self.max_nodes}) must be >= n_nodes ({self.n_nodes})")
+        if not (math.isfinite(self.tolerance) and 0 < self.tolerance < 1):
+            raise InputError(f"tolerance must be a relative miss in (0, 1), e.g. 2e-3, got {self.tolerance!r}")
+        for key in ("n", "n_sail"):
+            if getattr(self, key) < 8:
+                raise InputError(f"{key} must be >= 8 samples, got {getattr(self, key)}")
+        for key in ("diffuse_fraction", "backscatter_fraction"):
+            if not 0 <= getattr(self, key) <= 1:
+                raise InputError(f"{key} must be a fraction in [0, 1], got {getattr(self, key)!r}")
+        for key in ("optical_density", "gap", "figure_rms", "figure_correlation", "diffuse_width"):
+            if not (math.isfinite(getattr(self, key)) and getattr(self, key) >= 0):
+                raise InputError(f"{key} must be finite and >= 0, got {getattr(self, key)!r}")
+
+    def memory_bytes(self) -> int:
+        """Peak memory estimate [bytes]: a wave-optics workspace of 512 B per sample of the
+        larger window, and up to ``max_nodes`` kept nodes of 128 B per projector-window
+        sample (measured: +8 MiB per node at n = 256, tracemalloc)."""
+        return int(64 * 2**20 + 512 * max(self.n, self.n_sail) ** 2 + self.max_nodes * 128 * self.n**2)
 
 
 @dataclass(frozen=True, eq=False)
@@ -116,7 +135,7 @@ class ReturnLightResult:
     launch_table: object = None
     launch_summary: dict | None = None
 
-    def write(self, folder, *, plot: bool = True) -> list:
+    def write(self, folder, *, plot: bool = True, overwrite: bool = False) -> list:
         """Add the columns, the ``return_light`` record and the figures to the launch
         folder ``folder`` (:func:`update_launch_folder`); returns the written paths."""
         if self.launch_table is None:
@@ -124,7 +143,7 @@ class ReturnLightResult:
         summary = dict(self.launch_summary or {})
         if "out_dir" in summary and summary["out_dir"] is None:  # from a LaunchResult not written yet
             summary["out_dir"] = str(Path(folder))
-        return update_launch_folder(folder, self.launch_table, summary, self, plot=plot)
+        return update_launch_folder(folder, self.launch_table, summary, self, plot=plot, overwrite=overwrite)
 
 
 # ----------------------------------------------------------------------------- input
@@ -148,8 +167,12 @@ def load_launch(path) -> tuple:
     try:
         table = Table.read(folder / "timeseries.ecsv", format="ascii.ecsv")
         summary = json.loads((folder / "summary.json").read_text())
-    except (OSError, ValueError) as e:
-        raise ConfigError(f"cannot read the launch in {folder}: {' '.join(str(e).split())}") from e
+    except Exception as e:  # noqa: BLE001 - any failure to parse the user's files is a corrupt folder
+        raise ConfigError(f"cannot read the launch in {folder}: {type(e).__name__}: "
+                          f"{' '.join(str(e).split())[:200]}") from e
+    if not isinstance(summary, dict):
+        raise ConfigError(f"{folder}/summary.json holds a {type(summary).__name__}, not a launch summary "
+                          "(a JSON object); rerun `lightsail launch`")
     missing = [c for c in ("t", "r", "beta", "P_b") if c not in table.colnames]
     if missing or len(table) < 2:
         raise ConfigError(f"{folder}/timeseries.ecsv lacks columns {missing} or has < 2 rows; rerun `lightsail launch`")
@@ -263,7 +286,9 @@ def _log_pchip(log_z, values):
 def _beam_note(launch_summary: dict) -> str | None:
     """A warning when the launch's numerical η used another beam or focus than the
     return computation (uniform, focused on the sail)."""
-    src = (launch_summary.get("eta_source") or {}).get("parameters") or {}
+    src = launch_summary.get("eta_source")
+    src = src.get("parameters") if isinstance(src, dict) else None
+    src = src if isinstance(src, dict) else {}
     beam, focus = src.get("beam", "uniform"), src.get("focus", "sail")
     if beam == "uniform" and focus == "sail":
         return None
@@ -356,15 +381,19 @@ def _node_record(n) -> dict:
 
 
 # ----------------------------------------------------------------------------- output
-def update_launch_folder(folder, table, summary: dict, result: ReturnLightResult, *, plot: bool = True) -> list:
+def update_launch_folder(folder, table, summary: dict, result: ReturnLightResult, *, plot: bool = True,
+                         overwrite: bool = False) -> list:
     """Add the return-light columns to timeseries.ecsv/.csv (replacing earlier ones),
     t_separation_s / t_separation_observed_s and a ``return_light`` record to
-    summary.json, and write return_light.png; every file is replaced atomically."""
+    summary.json, and write return_light.png. The updated folder is built complete (a copy
+    of the launch folder with the new files) and swapped in by one atomic rename
+    (:func:`lightsail.output.write_folder`): a folder ``lightsail launch`` made is
+    updated whole; any other needs ``overwrite`` (then the files are replaced one by one)."""
     from astropy.table import Column
 
     from lightsail.figures import plot_projector_irradiance, plot_return_light
     from lightsail.meta import provenance
-    from lightsail.output import atomic_path, atomic_write_json
+    from lightsail.output import atomic_write_json, write_folder
 
     folder = Path(folder)
     out = table.copy()
@@ -375,25 +404,23 @@ def update_launch_folder(folder, table, summary: dict, result: ReturnLightResult
             out.replace_column(name, col)
         else:
             out.add_column(col)
-    written = []
-    for ext, fmt in (("ecsv", "ascii.ecsv"), ("csv", "ascii.csv")):
-        with atomic_path(folder / f"timeseries.{ext}") as p:
-            out.write(p, format=fmt, overwrite=True)
-        written.append(folder / f"timeseries.{ext}")
-    with atomic_path(folder / "return_light_nodes.ecsv") as p:
-        node_table(result.nodes).write(p, format="ascii.ecsv", overwrite=True)
-    written.append(folder / "return_light_nodes.ecsv")
+    writers = {f"timeseries.{ext}": (lambda p, fmt=fmt: out.write(p, format=fmt, overwrite=True))
+               for ext, fmt in (("ecsv", "ascii.ecsv"), ("csv", "ascii.csv"))}
+    writers["return_light_nodes.ecsv"] = lambda p: node_table(result.nodes).write(p, format="ascii.ecsv",
+                                                                                   overwrite=True)
     if plot:
-        written.append(plot_return_light(out, result.summary, folder / "return_light.png"))
         d_b = result.summary["aperture_diameter_m"]
-        written.append(plot_projector_irradiance(result.nodes[0], result.nodes[-1], d_b,
-                                                 folder / "return_irradiance.png"))
+        writers["return_light.png"] = lambda p: plot_return_light(out, result.summary, p)
+        writers["return_irradiance.png"] = lambda p: plot_projector_irradiance(result.nodes[0], result.nodes[-1],
+                                                                               d_b, p)
     rec = {**result.summary, "provenance": provenance(), "columns": {k: {"unit": u, "description": d}
                                                                     for k, (u, d) in COLUMNS.items()}}
     new = {**summary, "t_separation_s": rec["t_separation_s"],
            "t_separation_observed_s": rec["t_separation_observed_s"], "return_light": rec}
-    atomic_write_json(folder / "summary.json", new)
-    return written + [folder / "summary.json"]
+    writers["summary.json"] = lambda p: atomic_write_json(p, new)
+    # the folder stays a launch folder (its marker names `launch`), updated whole
+    return write_folder(folder, writers, last="summary.json", command="launch", overwrite=overwrite,
+                        base=folder if folder.is_dir() else None, option="LAUNCH_DIR")
 
 
 def node_table(nodes):

@@ -19,7 +19,7 @@ import numpy as np
 from lightsail.errors import InputError
 from lightsail.units import positive_si, to_si
 
-__all__ = ["peak_per_watt", "sail_temperature", "throttled_launch", "write_throttled"]
+__all__ = ["peak_per_watt", "sail_temperature", "throttled_launch", "write_throttled", "throttled_files"]
 
 
 def peak_per_watt(scenario, eta, peak_to_mean: float = 1.0):
@@ -76,12 +76,11 @@ def throttled_launch(scenario, eta, max_temperature, *, peak_to_mean: float = 1.
     return run, summary
 
 
-def write_throttled(result, folder, max_temperature, **options) -> dict:
+def throttled_files(result, max_temperature, **options) -> tuple:
     """Run the throttled launch for a :class:`lightsail.launch.LaunchResult`'s scenario
-    and primary η source; write ``throttled.csv`` and ``throttled_summary.json`` into
-    ``folder``; add the unthrottled hottest-point temperature. Returns the summary."""
-    from pathlib import Path
-
+    and primary η source; (summary with the unthrottled hottest-point temperature,
+    writers {"throttled.csv", "throttled_summary.json"} for
+    :meth:`~lightsail.launch.LaunchResult.write` ``extra``)."""
     from lightsail.output import atomic_path, atomic_write_json
 
     primary = result.runs[0]
@@ -91,8 +90,20 @@ def write_throttled(result, folder, max_temperature, **options) -> dict:
     summary["temperature_peak_unthrottled_K"] = float(np.max(t_free))
     cols = np.column_stack([run.t, run.r, run.beta, run.power_emitted, run.P_b, run.P_s, run.F_s,
                             run.peak_irradiance_sail_frame])
-    with atomic_path(Path(folder) / "throttled.csv") as p:
-        np.savetxt(p, cols, delimiter=",", header="t_s,r_m,beta,power_emitted_W,P_b_W,P_s_W,F_s_N,"
-                   "peak_irradiance_sail_frame_W_m2", comments="")
-    atomic_write_json(Path(folder) / "throttled_summary.json", summary)
+
+    def write_csv(path):
+        with atomic_path(path) as p:
+            np.savetxt(p, cols, delimiter=",", header="t_s,r_m,beta,power_emitted_W,P_b_W,P_s_W,F_s_N,"
+                       "peak_irradiance_sail_frame_W_m2", comments="")
+    return summary, {"throttled.csv": write_csv,
+                     "throttled_summary.json": lambda path: atomic_write_json(path, summary)}
+
+
+def write_throttled(result, folder, max_temperature, **options) -> dict:
+    """:func:`throttled_files` written into ``folder`` (each file atomically). Returns the summary."""
+    from pathlib import Path
+
+    summary, writers = throttled_files(result, max_temperature, **options)
+    for name, write in writers.items():
+        write(Path(folder) / name)
     return summary

@@ -29,15 +29,15 @@ class OneLineParser(argparse.ArgumentParser):
 
 def run_command(run, args, command: str) -> int:
     """``run(args)`` as exit code: its return value, or the code of the exception it
-    raised (bad input 2, solver or internal failure 3, interrupted 130; the message,
+    raised (bad input 2, solver or internal failure 3, interrupted 130, SIGTERM 143; the message,
     one line for bad input, goes to stderr)."""
-    from lightsail.errors import report
+    from lightsail.errors import Terminated, report
 
     try:
         return int(run(args) or 0)
     except BrokenPipeError:  # stdout's reader went away: lightsail.cli.main exits quietly (141)
         raise
-    except (Exception, KeyboardInterrupt) as e:  # noqa: BLE001 - every kind has its exit code and message
+    except (Exception, KeyboardInterrupt, Terminated) as e:  # noqa: BLE001 - every kind has its exit code and message
         code, text = report(e, command)
         print(text, file=sys.stderr)
         return code

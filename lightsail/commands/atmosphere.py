@@ -11,7 +11,8 @@ import math
 import numpy as np
 
 from lightsail.errors import InputError
-from lightsail.output import atomic_path, dumps_json
+from lightsail.memory import add_memory_option, check_memory
+from lightsail.output import atomic_path, check_distinct, check_output_file, dumps_json
 from lightsail.units import angle, positive_int, quantity
 
 NAME = "atmosphere"
@@ -83,6 +84,11 @@ def add_arguments(p) -> None:
     sc.add_argument("--dtype", choices=["float32", "float64"], default="float32", help="FITS data type")
     sc.add_argument("--allow-unresolved", action="store_true",
                     help="allow pixels coarser than r0/2 (screens that do not resolve r0)")
+    sc.add_argument("--overwrite", action="store_true", help="replace existing --out / --plot files")
+    sc.add_argument("--history-time", action="store_true",
+                    help="record the wall-clock time in the FITS HISTORY (default: none, so the same inputs "
+                         "give a byte-identical file)")
+    add_memory_option(sc)
 
 
 def run(args) -> int:
@@ -140,13 +146,20 @@ def _screens(args) -> int:
         raise InputError(f"--out must be a FITS file name (.fits), got {args.out!r}")
     if args.count < 1:
         raise InputError(f"--count must be >= 1, got {args.count}")
+    check_output_file(args.out, "--out", overwrite=args.overwrite)
+    if args.plot is not None:
+        check_output_file(args.plot, "--plot", overwrite=args.overwrite)
+    check_distinct(("--out", args.out), ("--plot", args.plot))
+    check_memory(screen_cube_bytes(args.n, args.count, args.dtype), args.memory_budget,
+                 f"{args.count} screens of {args.n}x{args.n}",
+                 f"--count <= {_fitting_count(args)} fits at this --n")
     model = screens.screen_model(args.n, args.dx, args.r0, L0=args.outer_scale, l0=args.inner_scale,
                                  method=args.method, wavelength=args.wavelength,
                                  resolve_r0=not args.allow_unresolved)
     rng = np.random.default_rng(args.seed)
     with from_args(args, "screens", unit="screen") as progress:
-        cube = screens.screens_from_model(model, rng, args.count, progress=progress)
-    _write_fits(args.out, cube.astype(args.dtype), model, args)
+        cube, piston = screens.storage_screens(model, rng, args.count, dtype=args.dtype, progress=progress)
+    _write_fits(args.out, cube, piston, model, args)
     if args.plot:
         from atmosphere.plotting import screen_preview
         fig = screen_preview(cube[0], model.dx, title=f"{args.method} screen, r0 = {model.r0:g} m, "
@@ -157,14 +170,42 @@ def _screens(args) -> int:
     return 0
 
 
-def _write_fits(path, cube, model, args) -> None:
+SCREEN_BYTES_PER_SAMPLE = 8 + 8 + 8
+"""Peak memory per cube sample beyond the stored dtype [bytes]: the float64 draw, its
+piston-free copy and the FITS writer's big-endian copy (tracemalloc, see the tests)."""
+SCREEN_WORKSPACE_PER_SAMPLE = 128
+"""Per-screen FFT workspace per sample of one screen [bytes] (complex spectra, subharmonics)."""
+
+
+def screen_cube_bytes(n: int, count: int, dtype: str) -> int:
+    """Peak memory estimate of ``atmosphere screens`` [bytes]."""
+    return int(count * n**2 * (SCREEN_BYTES_PER_SAMPLE + np.dtype(dtype).itemsize)
+               + SCREEN_WORKSPACE_PER_SAMPLE * n**2)
+
+
+def _fitting_count(args) -> int:
+    from lightsail.memory import budget_bytes
+
+    per = args.n**2 * (SCREEN_BYTES_PER_SAMPLE + np.dtype(args.dtype).itemsize)
+    return max(int((budget_bytes(args.memory_budget) - SCREEN_WORKSPACE_PER_SAMPLE * args.n**2) // per), 0)
+
+
+def _write_fits(path, cube, piston, model, args) -> None:
+    """Primary HDU: the piston-free screens [rad] in ``--dtype``; extension PISTON: each
+    screen's piston [rad] (float64), so data + piston is the draw. No wall-clock time
+    unless --history-time: the same inputs give the same bytes."""
     from astropy.io import fits
 
+    from atmosphere.screens import storage_rounding_error
     from lightsail.meta import provenance
 
     hdu = fits.PrimaryHDU(cube)
     h = hdu.header
-    h["BUNIT"] = ("rad", "phase at WAVELEN")
+    h["BUNIT"] = ("rad", "phase at WAVELEN, piston removed (ext PISTON)")
+    h["PISTONRM"] = (True, "each screen's mean removed; add ext PISTON back")
+    h["QUANTERR"] = (storage_rounding_error(cube, cube.dtype), "largest rounding of the data [rad]")
+    h["PRECISN"] = (f"{cube.dtype.name}: {np.finfo(cube.dtype).precision} digits",
+                    "storage precision of the data")
     h["PIXSCALE"] = (model.dx, "pixel pitch [m]")
     h["CDELT1"], h["CDELT2"], h["CUNIT1"], h["CUNIT2"] = model.dx, model.dx, "m", "m"
     h["R0"] = (model.r0, "Fried parameter at WAVELEN [m]")
@@ -174,7 +215,13 @@ def _write_fits(path, cube, model, args) -> None:
     h["METHOD"] = (model.method, "screen method (atmosphere.screens)")
     h["SEED"] = (args.seed, "numpy.random.default_rng seed")
     h["NSCREEN"] = (cube.shape[0], "number of screens")
-    for key, value in provenance().items():
+    record = provenance()
+    if not args.history_time:
+        record.pop("created_utc", None)
+    for key, value in record.items():
         h.add_history(f"{key}: {value}")
+    pist = fits.BinTableHDU.from_columns([fits.Column(name="PISTON", format="D", unit="rad", array=piston)],
+                                         name="PISTON")
+    pist.header["COMMENT"] = "piston [rad] of each screen, removed from the primary data before storage"
     with atomic_path(path) as tmp:
-        hdu.writeto(tmp, overwrite=True)
+        fits.HDUList([hdu, pist]).writeto(tmp, overwrite=True)

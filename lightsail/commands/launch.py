@@ -8,12 +8,15 @@ or a few human-readable lines are printed.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import sys
 from pathlib import Path
 from types import MappingProxyType
 
 from lightsail.errors import InputError
+from lightsail.memory import add_memory_option
+from lightsail.output import check_output_folder
 from lightsail.units import angle, positive_quantity, quantity
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
@@ -75,6 +78,10 @@ def add_arguments(parser) -> None:
     parser.add_argument("--no-stop-at-vf", action="store_true",
                         help="keep going after v reaches v_f (default: stop there, as the seed's loop does)")
     parser.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help=f"output folder (default: ./{DEFAULT_OUT})")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="write into an --out folder that lightsail did not make (files of the same names "
+                             "replaced, others kept); a folder an earlier launch made is replaced whole without it")
+    add_memory_option(parser)
     parser.add_argument("--json", action="store_true", help="print summary.json to stdout")
     parser.add_argument("--quiet", action="store_true", help="no progress bar and no status lines on stderr")
     parser.add_argument("--progress", action="store_true",
@@ -148,6 +155,47 @@ def _human(summary: dict) -> str:
     return "\n".join(lines)
 
 
+LAUNCH_BYTES_PER_SAMPLE = 3 * 2**10
+"""Peak memory per output sample [bytes]: ru_maxrss grew 2.9 KiB per sample from 601 to
+60001 samples (columns, astropy tables, CSV/ECSV text and the figure)."""
+LAUNCH_BASE_BYTES = 200 * 2**20
+"""Peak memory of a launch independent of its samples (η table, solver, figure) [bytes]."""
+
+
+def _max_samples(args, overrides: dict, dt_out: float) -> int:
+    """The output samples that fit --memory-budget; a launch that cannot stop before
+    --t-end (--no-stop-at-vf) is refused here, before the η table is built."""
+    from lightsail.memory import budget_bytes, check_memory
+    from lightsail.scenario import resolve_scenario
+
+    budget = budget_bytes(args.memory_budget)
+    fit = max(int((budget - LAUNCH_BASE_BYTES) / LAUNCH_BYTES_PER_SAMPLE), 0)
+    t_end = overrides.get("t_end")
+    if t_end is None:
+        t_end = resolve_scenario(args.scenario).t_end
+    if args.no_stop_at_vf:
+        samples = t_end / dt_out + 2
+        check_memory(LAUNCH_BASE_BYTES + samples * LAUNCH_BYTES_PER_SAMPLE, budget,
+                     f"--t-end {t_end:.6g} s at --dt-out {dt_out:.6g} s ({samples:.4g} output samples)",
+                     f"{fit} samples fit: --dt-out >= {t_end / max(fit - 2, 1):.3g} s")
+    if fit < 3:
+        check_memory(LAUNCH_BASE_BYTES + 3 * LAUNCH_BYTES_PER_SAMPLE, budget, "a launch")
+    return fit
+
+
+@contextlib.contextmanager
+def _memory_refusal(args):
+    """kinematics' OutputSizeError (too many samples for the budget) as one line naming the budget."""
+    from kinematics.integrate import OutputSizeError
+    from lightsail.memory import budget_bytes, format_bytes
+
+    try:
+        yield
+    except OutputSizeError as e:
+        raise InputError(f"{e}: that many samples would not fit --memory-budget "
+                         f"{format_bytes(budget_bytes(args.memory_budget))}") from e
+
+
 def run(args) -> int:
     """Run ``lightsail launch``; returns 0 (bad input raises an InputError → exit 2)."""
     from lightsail.launch import launch
@@ -156,25 +204,28 @@ def run(args) -> int:
     from lightsail.units import duration
 
     dt_out = duration(args.dt_out, "--dt-out")
-    out_dir = Path(args.out)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise InputError(f"--out {out_dir} exists and is not a folder; give a folder name")
+    out_dir = check_output_folder(args.out, command=NAME, overwrite=args.overwrite)
     eta = "numerical" if args.eta is None else args.eta
     overrides = _overrides(args)
-    with from_args(args, "launch: numerical η table", unit="distance", grows=True) as progress:
+    max_samples = _max_samples(args, overrides, dt_out)
+    with from_args(args, "launch: numerical η table", unit="distance", grows=True) as progress, \
+            _memory_refusal(args):
         result = launch(args.scenario, eta=eta, compare=("closed-form",), numerical=_numerical(args),
                         eta_a=_eta_a(args, overrides), ao=_ao(args), dt_out=dt_out,
-                        stop_at_vf=not args.no_stop_at_vf, progress=progress, **overrides)
+                        stop_at_vf=not args.no_stop_at_vf, progress=progress, max_samples=max_samples,
+                        **overrides)
     record = result.summary["eta_a_source"]
     if record["source"] != "scenario":
         _log(args, f"η_a = {record['eta_a']:.4g} ({record['source']})")
     for r in result.runs:
         _log(args, f"{r.label}: integrated in {r.seconds:.3f} s")
-    result.write(out_dir)
+    extra = {}
     if args.max_temperature is not None:
-        from lightsail.throttle import write_throttled
+        from lightsail.throttle import throttled_files
 
-        th = write_throttled(result, out_dir, args.max_temperature)
+        th, extra = throttled_files(result, args.max_temperature)
+    result.write(out_dir, extra=extra, overwrite=args.overwrite)
+    if args.max_temperature is not None:
         _log(args, f"throttled to T <= {th['max_temperature_K']:g} K: release at {th['t_throttle_release_s']} s, "
                    f"beta_end = {th['beta_end']:.4f} (unthrottled hottest point "
                    f"{th['temperature_peak_unthrottled_K']:.0f} K)")

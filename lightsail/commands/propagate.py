@@ -5,7 +5,8 @@ import json
 import numpy as np
 
 from lightsail.commands._options import add_focus_arguments, curvature_from_args
-from lightsail.output import atomic_path, dumps_json
+from lightsail.memory import add_memory_option, budget_bytes, check_memory
+from lightsail.output import atomic_path, check_distinct, check_output_file, dumps_json
 from lightsail.errors import InputError
 from lightsail.units import positive_int, positive_quantity, quantity
 
@@ -45,7 +46,8 @@ def add_arguments(p) -> None:
     p.add_argument("--max-loss", type=_fraction, default=None,
                    help="fail (exit 2) when more than this fraction of the power leaves the output window, e.g. "
                         "1e-6 (default: warn on stderr above 1e-6)")
-    p.add_argument("--memory-budget", default="4 GiB", help="largest peak memory with its unit, e.g. '500 MiB'")
+    add_memory_option(p)
+    p.add_argument("--overwrite", action="store_true", help="replace existing --out / --plot files")
     add_focus_arguments(p)
     p.add_argument("--out", required=True, help="output .npz file (field, dx [m], wavelength [m], z [m], curvature [1/m], plan)")
     p.add_argument("--plot", default=None, help="irradiance image (PNG, 150 dpi; default: none); with --window the sail outline is drawn")
@@ -129,13 +131,28 @@ def _loss_check(args, result, plan) -> str:
     return text
 
 
+SOURCE_BYTES_PER_SAMPLE = 96
+"""Peak memory of building the source and measuring its support and band limit, per
+grid sample [bytes] (tracemalloc: 49-78 B for the sources and apertures, 63 B planning)."""
+
+
+def _fitting_n(budget) -> int:
+    return int((budget_bytes(budget) / SOURCE_BYTES_PER_SAMPLE) ** 0.5) // 2 * 2
+
+
 def run(args) -> int:
     from lightsail.meta import provenance
     from waveoptics.plan import execute, plan_for_field
 
+    check_output_file(args.out, "--out", overwrite=args.overwrite)
+    if args.plot is not None:
+        check_output_file(args.plot, "--plot", overwrite=args.overwrite)
+    check_distinct(("--out", args.out), ("--plot", args.plot))
+    budget = check_memory(SOURCE_BYTES_PER_SAMPLE * args.n**2, args.memory_budget,
+                          f"the {args.n}x{args.n} source", f"--n <= {_fitting_n(args.memory_budget)} fits")
     src = build_source(args)
     plan = plan_for_field(src, args.distance, window=args.window, window_dx=args.window_dx,
-                          memory_budget=args.memory_budget)
+                          memory_budget=budget)
     result = execute(plan, src)
     energy = {"power_in_w": result.power_in, "power_out_w": result.power_out,
               "lost_fraction": result.lost_fraction, "absorbed_fraction": result.absorbed_fraction,

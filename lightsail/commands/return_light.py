@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import sys
 
+from lightsail.memory import add_memory_option
 from lightsail.units import angle, positive_quantity, quantity
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
@@ -65,6 +66,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--zenith", type=angle("--zenith", "deg"), default=0.0, metavar="ANGLE",
                         help="zenith angle for θ0, with its unit: 30deg, 0.5rad (default 0deg)")
     parser.add_argument("--no-plot", action="store_true", help="do not write return_light.png")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="write into a LAUNCH_DIR that `lightsail launch` did not make (no marker file)")
+    add_memory_option(parser)
     parser.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
 
 
@@ -110,9 +114,18 @@ def run(args) -> int:
     from lightsail.progress import from_args
     from lightsail.return_light import return_light
 
+    from lightsail.memory import check_memory
+    from lightsail.output import check_output_folder
+    from lightsail.return_light import ReturnOptions
+
+    check_output_folder(args.launch_dir, "LAUNCH_DIR", command="launch", overwrite=args.overwrite)
+    opts = ReturnOptions(**_options(args))  # checks the options before the launch is read
+    check_memory(opts.memory_bytes(), args.memory_budget,
+                 f"return-light with --max-nodes {opts.max_nodes} at --n {opts.n} / --n-sail {opts.n_sail}",
+                 "fewer --max-nodes or a smaller --n")
     with from_args(args, "return-light: wave-optics distances", unit="distance", grows=True) as progress:
         result = return_light(args.launch_dir, progress=progress, **_options(args))
-    result.write(args.launch_dir, plot=not args.no_plot)
+    result.write(args.launch_dir, plot=not args.no_plot, overwrite=args.overwrite)
     if args.json:
         print(dumps_json({k: v for k, v in result.summary.items() if k != "nodes"}))
     else:

@@ -316,12 +316,35 @@ def test_cli_screens_writes_fits_cube_with_header_and_preview(tmp_path, capsys):
             "--count", "3", "--seed", "1", "--out", str(out), "--plot", str(png), "--dtype", "float64", "--quiet"]
     assert main(argv) == 0
     with fits.open(out) as h:
-        data, hdr = h[0].data, h[0].header
+        data, hdr, piston = h[0].data, h[0].header, h["PISTON"].data["PISTON"]
     assert data.shape == (3, 32, 32) and png.stat().st_size > 0
     assert (hdr["PIXSCALE"], hdr["R0"], hdr["L0"], hdr["WAVELEN"], hdr["METHOD"], hdr["SEED"], hdr["BUNIT"]) == \
         (0.01, 0.1, 100.0, 5e-7, "sampled", 1, "rad")
+    assert hdr["PISTONRM"] is True and 0 < hdr["QUANTERR"] < 1e-14 and "float64" in hdr["PRECISN"]
     again = screens.phase_screens(32, 0.01, 0.1, np.random.default_rng(1), count=3, L0=100.0)
-    assert np.array_equal(data, again)
+    assert np.allclose(data + piston[:, None, None], again, rtol=0, atol=4 * np.spacing(np.abs(again).max()))
+    assert np.allclose(data.mean(axis=(1, 2)), 0, atol=1e-12)
+
+
+def test_cli_screens_float32_keeps_the_phase_to_its_precision_and_is_byte_reproducible(tmp_path):
+    """float32 data + float64 piston recover the draw to QUANTERR (not the 0.06-0.125 rad
+    of a float32 cast with a 1e6 rad piston in), and two runs give identical bytes."""
+    from astropy.io import fits
+
+    from lightsail.cli import main
+    argv = ["atmosphere", "screens", "--n", "32", "--dx", "1cm", "--r0", "10cm", "--count", "2", "--seed", "3",
+            "--quiet", "--out"]
+    assert main([*argv, str(tmp_path / "a.fits")]) == 0
+    assert main([*argv, str(tmp_path / "b.fits")]) == 0
+    assert (tmp_path / "a.fits").read_bytes() == (tmp_path / "b.fits").read_bytes()
+    with fits.open(tmp_path / "a.fits") as h:
+        data, hdr, piston = h[0].data, h[0].header, h["PISTON"].data["PISTON"]
+        history = "\n".join(str(x) for x in hdr["HISTORY"])
+    draw = screens.phase_screens(32, 0.01, 0.1, np.random.default_rng(3), count=2)
+    err = np.abs(data.astype(float) + piston[:, None, None] - draw).max()
+    assert data.dtype.name == "float32" and np.abs(piston).max() > 1e4
+    assert err <= hdr["QUANTERR"] * (1 + 1e-6) + np.spacing(np.abs(draw).max()) and hdr["QUANTERR"] < 1e-5
+    assert "created_utc" not in history and "fft_backend" in history
 
 
 @pytest.mark.parametrize("extra, word", [

@@ -83,7 +83,8 @@ def test_propagate_reports_a_loss_above_1e_6_and_max_loss_makes_it_an_error(tmp_
     summary = json.loads(r.stdout)
     assert r.returncode == 0 and "warning" in r.stderr and len(r.stderr.strip().splitlines()) == 1
     assert summary["lost_fraction"] > 0.9 and summary["warnings"]
-    r = subprocess.run([sys.executable, "-m", "lightsail.cli", *argv, "--max-loss", "1e-6"], capture_output=True,
+    r = subprocess.run([sys.executable, "-m", "lightsail.cli", *argv, "--max-loss", "1e-6", "--overwrite"],
+                       capture_output=True,
                        text=True, timeout=120)
     assert r.returncode == 2 and "--max-loss" in r.stderr and "Traceback" not in r.stderr
 

@@ -73,7 +73,7 @@ def test_json_summary_keys_and_output_files(tmp_path):
         assert key in summary, key
     assert summary["eta_source"]["kind"] == "closed-form" and summary["t_end_s"] == 300.0
     assert {p.name for p in out.iterdir()} == {"timeseries.ecsv", "timeseries.csv", "summary.json",
-                                                "launch.png", "scenario.toml"}
+                                                "launch.png", "scenario.toml", ".lightsail-output.json"}
     table = Table.read(out / "timeseries.ecsv", format="ascii.ecsv")
     assert table.colnames == list(COLUMNS) and str(table["r"].unit) == "m" and len(table) == 151
     assert Table.read(out / "timeseries.csv", format="ascii.csv").colnames == list(COLUMNS)
@@ -107,13 +107,21 @@ def test_interrupted_write_leaves_no_partial_folder(tmp_path, monkeypatch):
 
 
 def test_rerun_with_fewer_sources_removes_stale_outputs(tmp_path):
+    """A folder a launch made is replaced whole; the user's own folder is refused, and
+    with --overwrite written into with the user's files kept."""
     out = tmp_path / "o"
-    (tmp_path / "o").mkdir()
-    (out / "mine.txt").write_text("user file")
     assert main(["launch", "--eta", "constant:1", "--out", str(out), "--quiet", "--t-end", "50 s"]) == 0
     assert (out / "timeseries_closed-form.ecsv").is_file()
     assert main(["launch", "--eta", "closed-form", "--out", str(out), "--quiet", "--t-end", "50 s"]) == 0
-    assert not (out / "timeseries_closed-form.ecsv").exists() and (out / "mine.txt").read_text() == "user file"
+    assert not (out / "timeseries_closed-form.ecsv").exists()
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "mine.txt").write_text("user file")
+    assert main(["launch", "--eta", "closed-form", "--out", str(mine), "--quiet", "--t-end", "50 s"]) == 2
+    assert [p.name for p in mine.iterdir()] == ["mine.txt"]
+    assert main(["launch", "--eta", "closed-form", "--out", str(mine), "--quiet", "--t-end", "50 s",
+                 "--overwrite"]) == 0
+    assert (mine / "mine.txt").read_text() == "user file" and (mine / "summary.json").is_file()
 
 
 def test_numerical_eta_run_overlays_closed_form_and_records_nodes(tmp_path):
