@@ -285,11 +285,16 @@ def _evaluate_2d(setup: _Setup, z: float, sources: tuple | None = None):
     eta(n/2) and Δ_out = eta(n_out) − eta(n_out/2). The reported error is F |Δ_n| + |Δ_out|:
     |Δ| bounds the error of the unextrapolated value for any convergence order p >= 1 (the
     error of eta(n) is |Δ|/(2^p − 1)); a third sampling, n/4, checks the order: when
-    |eta(n/2) − eta(n/4)| < 3 |Δ_n| (observed order below log2 3 = 1.58, pre-asymptotic) or
+    |eta(n/2) − eta(n/4)| / |Δ_n| lies outside [3, 8] (observed order outside 1.58–3) or
     n/4 is refused, F = 3, Roache's safety factor for a grid study whose order is not
     verified (Roache, J. Fluids Eng. 116, 405 (1994); Celik et al., J. Fluids Eng. 130,
-    078001 (2008)); otherwise F = 1. The irradiance error max |I(n) − I(n/2)| takes the
-    same factor. Both add the rounding of the complex64 engine: each output sample is two
+    078001 (2008)); otherwise F = 1; and |Δ_n| is replaced by max(|Δ_n|, |Δ_q|/4), Δ_q =
+    eta(n/2) − eta(n/4), so that a difference accidentally small on a non-monotone
+    pre-asymptotic path (measured: collimated 1 km at 6.8e10 m, n = 128, |Δ_n| 3.6x
+    below the error) still bounds it. The irradiance error max |I(n) − I(n/2)| takes the
+    same treatment. The n-correction Δ_n/3 is applied only when F = 1 (Richardson
+    extrapolation outside the asymptotic range can make the value worse: 13x at n = 64 in
+    the same case). Both add the rounding of the complex64 engine: each output sample is two
     matrix products summing n terms each, a relative amplitude error of about
     eps32 √n per product, so 4 eps32 √n of the peak irradiance (measured 4.9e-6 of the
     peak at n = 1024 against the bound 1.5e-5) and eps32 √n of η (the sail-disk sum
@@ -307,18 +312,19 @@ def _evaluate_2d(setup: _Setup, z: float, sources: tuple | None = None):
     half_out, _ = _sail_power_2d(setup, field, plan_half)
     d_n, d_out = fine - coarse, fine - half_out
     irr_err = float(np.max(np.abs(np.abs(out.data) ** 2 - np.abs(out_coarse.data) ** 2)))
-    factor = _order_factor(setup, z, n, n_out, coarse, d_n, out_coarse, irr_err)
-    eta = fine + d_n / 3.0 + d_out / 3.0
+    factor, dn_bound, irr_bound = _order_factor(setup, z, n, n_out, coarse, d_n, out_coarse, irr_err)
+    eta = fine + (d_n / 3.0 if factor == 1.0 else 0.0) + d_out / 3.0  # Richardson only where asymptotic
     rounding = _ROUNDING_32 * math.sqrt(n)  # complex64 source: two length-n sums per sample
-    err = factor * abs(d_n) + abs(d_out) + rounding * abs(eta)  # see docstring: F |Δ_n| + |Δ_out|
-    irr_err = factor * irr_err + 4 * rounding * float(np.max(np.abs(out.data) ** 2))
+    err = factor * dn_bound + abs(d_out) + rounding * abs(eta)  # see docstring: F Δ_n' + |Δ_out|
+    irr_err = factor * irr_bound + 4 * rounding * float(np.max(np.abs(out.data) ** 2))
     alpha = float(parkin_alpha(z, setup.wavelength, setup.sail_diameter, setup.aperture_diameter))
     closed = float(parkin_efficiency(z, setup.wavelength, setup.sail_diameter, setup.aperture_diameter))
     plan_d = dict(plan.as_dict(), source_n=n, window_n=n_out, eta_unextrapolated=fine,
                   irradiance_error_estimate=irr_err, order_safety_factor=factor,
                   irradiance_error="F max |I(n) - I(n/2)| on the window [W/m^2 per W]",
-                  error_estimate="F |eta(n) - eta(n/2)| + |eta(n_out) - eta(n_out/2)|, F = 3 unless eta(n/4) "
-                                 "shows an order >= 1.58 (Roache's grid convergence index)")
+                  error_estimate="F max(|eta(n) - eta(n/2)|, |eta(n/2) - eta(n/4)|/4) + |eta(n_out) - "
+                                 "eta(n_out/2)| + rounding; F = 3 unless eta(n/4) shows an order in 1.58-3 "
+                                 "(Roache's grid convergence index)")
     res = EfficiencyResult(z, alpha, eta, err, closed, trans, 1.0 - eta, beta,
                            METHOD_2D, n * n, plan_d)
     return res, out
@@ -328,19 +334,25 @@ _ROUNDING_32 = float(np.finfo(np.float32).eps)  # per-sum relative rounding scal
 
 
 def _order_factor(setup: _Setup, z: float, n: int, n_out: int, coarse: float, d_n: float, out_coarse,
-                  irr_err: float) -> float:
-    """Roache's safety factor F: 1 when the n/4 sampling shows the η and irradiance
-    differences shrinking by >= 3 from (n/4, n/2) to (n/2, n), else 3 (docstring of
-    :func:`_evaluate_2d`)."""
+                  irr_err: float) -> tuple:
+    """(F, Δ_n', irradiance Δ'): the third sampling n/4 (docstring of :func:`_evaluate_2d`).
+
+    Δ' = max(|Δ_n|, |Δ_q|/4) with Δ_q = eta(n/2) − eta(n/4): a difference that is
+    accidentally small (a non-monotone, pre-asymptotic error) is replaced by the coarser
+    one scaled by the formal second order. F = 1 when |Δ_q|/|Δ_n| lies in [3, 8] (an
+    observed order 1.58–3 around the formal 2, the asymptotic range), else 3; F = 3 and
+    Δ' = |Δ_n| when n/4 is refused.
+    """
     try:
         plan_q = _sail_plan(setup, _grid_2d(setup, n // 4), z, n_out)
         quarter_src = _source_2d(setup, n // 4)
     except (SamplingError, ParameterError):
-        return 3.0
+        return 3.0, abs(d_n), irr_err
     quarter, out_q = _sail_power_2d(setup, _focused(setup, quarter_src, z)[0], plan_q)
+    d_q = abs(coarse - quarter)
     irr_q = float(np.max(np.abs(np.abs(out_coarse.data) ** 2 - np.abs(out_q.data) ** 2)))
-    ok = abs(coarse - quarter) >= 3 * abs(d_n) and irr_q >= 3 * irr_err
-    return 1.0 if ok else 3.0
+    asymptotic = 3 * abs(d_n) <= d_q <= 8 * abs(d_n) and 3 * irr_err <= irr_q <= 8 * irr_err
+    return (1.0 if asymptotic else 3.0), max(abs(d_n), d_q / 4), max(irr_err, irr_q / 4)
 
 
 def transfer_efficiency_2d(z, *, wavelength, sail_diameter, aperture_diameter, beam="uniform",
