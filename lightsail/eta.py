@@ -196,6 +196,8 @@ def numerical_eta(scenario, options: NumericalOptions | None = None, progress=No
     o = options or NumericalOptions()
     if o.eta_points < 4:
         raise InputError(f"--eta-points must be >= 4, got {o.eta_points}")
+    if o.tolerance is not None and not (math.isfinite(o.tolerance) and 0 < o.tolerance < 1):
+        raise InputError(f"--eta-tolerance must be in (0, 1), e.g. 1e-4, got {o.tolerance!r}")
     z = [scenario.r0, 1.05 * reach_distance(scenario)]
     table = efficiency_table(z, wavelength=scenario.wavelength, sail_diameter=scenario.sail_diameter,
                              aperture_diameter=scenario.aperture_diameter, beam=o.beam, truncation=o.truncation,

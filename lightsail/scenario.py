@@ -104,6 +104,8 @@ def _read_toml(text: str, source: str) -> dict:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise ConfigError(f"{source}: not a valid TOML file ({e})") from e
+    except RecursionError as e:  # tomllib recurses once per nesting level
+        raise ConfigError(f"{source}: nested too deeply to be a scenario file (a scenario is flat: key = value)") from e
 
 
 def load_scenario(path) -> Scenario:

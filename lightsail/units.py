@@ -122,7 +122,14 @@ def to_si(value, unit, name: str, *, require_unit: bool = False) -> float:
                         f"(e.g. {unit_example(name, unit)})") from e
     if not math.isfinite(out):
         raise UnitError(f"{name} must be finite, got {value!r}")
+    if out != 0 and not _SMALLEST <= abs(out) <= _LARGEST:
+        raise UnitError(f"{name} = {value!r} is {out:.3g} {unit} in SI, outside [1e-150, 1e150]: its square or "
+                        "reciprocal would overflow")
     return out
+
+
+_SMALLEST, _LARGEST = 1e-150, 1e150
+"""Nonzero SI magnitudes accepted: squares and reciprocals stay finite (1e-320 m is no focus)."""
 
 
 def _from_text(text: str, unit, name: str) -> float:

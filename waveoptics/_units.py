@@ -29,11 +29,14 @@ def _has_unit(value) -> bool:
 
 
 def _unreadable(value, unit: str, name: str, why: str) -> ParameterError:
-    kind = PHYSICAL_TYPE.get(unit, unit)
+    # ``unit`` may arrive as a unit object or, with astropy >= 8, a Quantity such as 1/u.m
+    # (neither hashable as a str key nor truthy-testable): name it by its text
+    text = unit if isinstance(unit, str) else str(getattr(unit, "unit", unit))
+    kind = PHYSICAL_TYPE.get(text, text)
     if isinstance(value, str):
-        return ParameterError(f"{name}: waveoptics takes SI numbers ({kind} in [{unit or '1'}]), got the text "
+        return ParameterError(f"{name}: waveoptics takes SI numbers ({kind} in [{text or '1'}]), got the text "
                               f"{value!r}; convert it first (lightsail.units.to_si parses units)")
-    return ParameterError(f"{name}: cannot read {value!r} as a {kind} [{unit or '1'}] ({why})")
+    return ParameterError(f"{name}: cannot read {value!r} as a {kind} [{text or '1'}] ({why})")
 
 
 def _convert(value, unit: str, name: str):

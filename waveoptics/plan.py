@@ -551,8 +551,18 @@ def _candidates(p: _Problem):
     for name, (cons, steps, cost, mem) in (("angular-spectrum", _near_candidate(p)),
                                            ("zoom-fresnel", _far_candidate(p, "zoom-fresnel")),
                                            ("fresnel-ir", _far_candidate(p, "fresnel-ir"))):
+        mem = max(mem, _resample_bytes(steps, p.itemsize))
         out.append((name, cons + [_constraint(f"{name}: peak memory [bytes]", mem, p.budget)], steps, cost, mem))
     return out
+
+
+def _resample_bytes(steps, itemsize: int) -> int:
+    """Peak memory of the plan's resample steps: the input field, and in
+    :meth:`Field.resample` its complex128 spectrum and shifted copy (2 N_in²), the two
+    interpolation matrices with their temporaries (3 N_in N_out) and the output with its
+    cast (2 N_out²); tracemalloc measured 0.7-0.9 of this for N_in/N_out from 1/4 to 16."""
+    return max((itemsize * s.n_in**2 + 16 * (2 * s.n_in**2 + 3 * s.n_in * s.n_out + 2 * s.n_out**2)
+                for s in steps if s.kind == "resample"), default=0)
 
 
 def _best_vacuum(p: _Problem):

@@ -99,6 +99,8 @@ def refine_log_z(evaluate, z_min: float, z_max: float, *, n_nodes: int, value, f
     progress : callable(done, total), optional
         After each evaluation (total grows on refinement).
     """
+    if not (math.isfinite(tolerance) and tolerance > 0):
+        raise ParameterError(f"tolerance must be finite and > 0, got {tolerance!r} (0 would refine to max_nodes)")
     nodes = [float(x) for x in np.geomspace(z_min, z_max, int(n_nodes))]
     cache, counter, it = {}, [0, 0], 0
     with ThreadPoolExecutor(max_workers=max(1, int(workers))) as pool:

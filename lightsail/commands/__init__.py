@@ -8,14 +8,34 @@ turns an exception into its exit code and message (:func:`lightsail.errors.repor
 """
 
 import argparse
+import math
 import sys
 
 __all__ = ["OneLineParser", "run_command"]
 
 
+def finite_float(text: str) -> float:
+    """argparse type of every ``type=float`` option: a finite number whose square and
+    reciprocal stay finite (|x| in [1e-150, 1e150], or 0): 1e-320 or 1e300 would
+    overflow later as a ZeroDivisionError or inf far from the option that caused it."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value) or (value != 0 and not 1e-150 <= abs(value) <= 1e150):
+        raise argparse.ArgumentTypeError(f"expected a finite number with |x| in [1e-150, 1e150] or 0, got {text!r}")
+    return value
+
+
 class OneLineParser(argparse.ArgumentParser):
     """argparse with one-line usage errors (exit code 2, no usage dump) and the help layout
-    of :class:`lightsail.commands._help.HelpFormatter` (defaults with units, examples)."""
+    of :class:`lightsail.commands._help.HelpFormatter` (defaults with units, examples);
+    ``type=float`` options are read by :func:`finite_float`."""
+
+    def add_argument(self, *args, **kwargs):
+        if kwargs.get("type") is float:
+            kwargs["type"] = finite_float
+        return super().add_argument(*args, **kwargs)
 
     def __init__(self, *args, **kwargs):
         from lightsail.commands._help import HelpFormatter
