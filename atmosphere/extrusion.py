@@ -27,7 +27,7 @@ from ._units import angle, nonnegative, positive
 from .screens import ScreenModel, _low_order_nodes, _warn_unresolved, screen_model, screens_from_model
 from .shifts import fourier_rotate, fourier_shift
 
-__all__ = ["Extruder", "extruder", "start_strip_model", "start_strip", "extrude", "extruded_covariance",
+__all__ = ["Extruder", "ExtrudedScreen", "extruder", "start_strip_model", "start_strip", "extrude", "extruded_covariance",
            "extruded_structure_function", "frozen_flow"]
 
 
@@ -170,6 +170,12 @@ def start_strip(ext: Extruder, rng: np.random.Generator, count=None) -> np.ndarr
 def extrude(ext: Extruder, strip, rng: np.random.Generator, rows=1, keep_all=False) -> np.ndarray:
     """Append ``rows`` new rows to ``strip`` (newest last), dropping as many old ones.
 
+    The noise of all rows is drawn at once (the same numbers, in the same order, as
+    one (count, width) draw per row) and multiplied by B in one matrix product; only the
+    conditional mean A Z is sequential (one matrix-vector product per row). To add rows
+    a few at a time, use :class:`ExtrudedScreen`, which keeps its strip and batches
+    internally instead of copying the strip on every call.
+
     Parameters
     ----------
     strip : ndarray
@@ -179,19 +185,117 @@ def extrude(ext: Extruder, strip, rng: np.random.Generator, rows=1, keep_all=Fal
     keep_all : bool
         Return the whole ribbon (old strip followed by every new row) instead.
     """
-    s = np.array(strip, dtype=float)
+    s = np.asarray(strip, dtype=float)
     batch = s.ndim == 3
     s = s if batch else s[None]
     if s.shape[-2] < ext.history or s.shape[-1] != ext.width:
         raise ValueError(f"strip must be (..., >= {ext.history}, {ext.width}), got {s.shape}")
-    back, col = ext.stencil[:, 0], ext.stencil[:, 1]
-    h = s.shape[1]
-    out = np.concatenate([s, np.empty((s.shape[0], int(rows), ext.width))], axis=1)
-    for k in range(h, h + int(rows)):
-        z = out[:, k - back, col]                             # (count, K)
-        out[:, k] = z @ ext.A.T + rng.standard_normal((s.shape[0], ext.width)) @ ext.B.T
-    out = out if keep_all else out[:, int(rows):]
+    h, rows = s.shape[1], int(rows)
+    out = np.empty((s.shape[0], h + rows, ext.width))
+    out[:, :h] = s
+    noise = _noise(ext, rng, rows, s.shape[0])
+    with _one_blas_thread():
+        for j in range(rows):
+            _next_row(ext, out, h + j, noise[j])
+    out = out if keep_all else out[:, rows:]
     return out if batch else out[0]
+
+
+def _noise(ext: Extruder, rng, rows: int, count: int) -> np.ndarray:
+    """B ξ for ``rows`` rows of ``count`` screens, shape (rows, count, width): one draw
+    (row-major like per-row draws) and one matrix product."""
+    xi = rng.standard_normal((rows, count, ext.width))
+    return (xi.reshape(-1, ext.width) @ ext.B.T).reshape(rows, count, ext.width)
+
+
+def _one_blas_thread():
+    """BLAS on one thread for the row recursion: each row is one memory-bound
+    matrix-vector product of ~9 MB (W = 512), where a second BLAS thread only adds its
+    synchronisation (measured on 2 loaded cores: 4.2 ms per product with two threads,
+    0.12–0.23 ms with one)."""
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(1, user_api="blas")
+
+
+def _next_row(ext: Extruder, out: np.ndarray, k: int, noise: np.ndarray) -> None:
+    """out[:, k] = A Z + noise, Z the stencil pixels behind row k (a matrix-vector
+    product for one screen: a 1-row matrix product is several times slower in BLAS)."""
+    back, col = ext.stencil[:, 0], ext.stencil[:, 1]
+    if out.shape[0] == 1:
+        np.add(ext.A @ out[0, k - back, col], noise[0], out=out[0, k])
+    else:
+        np.add(out[:, k - back, col] @ ext.A.T, noise, out=out[:, k])
+
+
+class ExtrudedScreen:
+    """An infinite screen delivered row by row: :func:`extrude` with the strip kept
+    inside, so asking for one row at a time costs what asking for many does.
+
+    Rows live in a buffer of ``history + batch`` rows; when it is full the last
+    ``history`` rows move to its start (one copy per ``batch`` rows). Noise is drawn
+    ``batch`` rows ahead, in the order :func:`extrude` draws it, so the rows equal
+    ``extrude(ext, strip, rng, rows=k)``'s (to rounding of the matrix products) for
+    the same generator, however they are requested.
+
+    Parameters
+    ----------
+    ext : Extruder
+    strip : ndarray
+        (>= history, width) starting strip [rad] (:func:`start_strip`).
+    rng : numpy.random.Generator
+    batch : int
+        Rows drawn and buffered at a time.
+    """
+
+    def __init__(self, ext: Extruder, strip, rng: np.random.Generator, batch: int = 256):
+        s = np.asarray(strip, dtype=float)
+        if s.ndim != 2 or s.shape[0] < ext.history or s.shape[1] != ext.width:
+            raise ValueError(f"strip must be (>= {ext.history}, {ext.width}), got {s.shape}")
+        self.ext, self.rng, self.batch = ext, rng, int(batch)
+        self._buf = np.empty((1, ext.history + self.batch, ext.width))
+        self._buf[0, :ext.history] = s[-ext.history:]
+        self._filled = ext.history
+        self._noise, self._used = np.empty((0, 1, ext.width)), 0
+        from threadpoolctl import ThreadpoolController
+        self._blas = _Limit(ThreadpoolController())
+
+    def rows(self, count: int = 1) -> np.ndarray:
+        """The next ``count`` rows [rad], shape (count, width), oldest first."""
+        h, out = self.ext.history, np.empty((int(count), self.ext.width))
+        for i in range(int(count)):
+            if self._filled == self._buf.shape[1]:
+                self._buf[0, :h] = self._buf[0, -h:]
+                self._filled = h
+            if self._used == len(self._noise):
+                self._noise, self._used = _noise(self.ext, self.rng, self.batch, 1), 0
+            if i == 0:
+                self._blas.__enter__()
+            _next_row(self.ext, self._buf, self._filled, self._noise[self._used])
+            out[i] = self._buf[0, self._filled]
+            self._filled += 1
+            self._used += 1
+        self._blas.__exit__()
+        return out
+
+    def strip(self) -> np.ndarray:
+        """The current strip (the last ``history`` rows), a copy."""
+        return self._buf[0, self._filled - self.ext.history:self._filled].copy()
+
+
+class _Limit:
+    """Re-enterable ``with``: one BLAS thread inside (a cached controller: ~30 µs)."""
+
+    def __init__(self, controller):
+        self._controller, self._active = controller, None
+
+    def __enter__(self):
+        self._active = self._controller.limit(limits=1, user_api="blas")
+        return self
+
+    def __exit__(self, *exc):
+        self._active.restore_original_limits()
+        self._active = None
 
 
 def _strip_covariance(ext: Extruder) -> np.ndarray:

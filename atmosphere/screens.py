@@ -62,6 +62,7 @@ import warnings
 import numpy as np
 
 from . import spectra
+from ._fft import aligned_empty, inverse_fft2_in_place
 from ._units import positive
 
 __all__ = [
@@ -194,7 +195,26 @@ def screen_model(n, dx, r0, *, L0=math.inf, l0=0.0, method="sampled", wavelength
                          "(or resolve_r0=False, CLI --allow-unresolved, for screens that do not resolve r0)")
     if dx > r0 / 2:
         _warn_unresolved(dx, r0, L0, l0)
-    n, df = int(n), 1.0 / (int(n) * dx)
+    return _model(int(n), dx, r0, L0, l0, wavelength, method)
+
+
+_model_cache: dict = {}   # the last few models built (read-only arrays): a screen series pays the weights once
+
+
+def _model(n, dx, r0, L0, l0, wavelength, method) -> ScreenModel:
+    """The ScreenModel of validated SI inputs, from a small cache (four models)."""
+    key = (n, dx, r0, L0, l0, wavelength, method)
+    model = _model_cache.get(key)
+    if model is None:
+        model = _build_model(*key)
+        if len(_model_cache) >= 4:
+            _model_cache.pop(next(iter(_model_cache)))
+        _model_cache[key] = model
+    return model
+
+
+def _build_model(n, dx, r0, L0, l0, wavelength, method) -> ScreenModel:
+    df = 1.0 / (n * dx)
     weights = _lattice_weights(n, dx, r0, L0, l0, exact=(method == "sampled"))
     if method == "fft":
         levels = ()
@@ -355,7 +375,14 @@ def phase_screens(n, dx, r0, rng: np.random.Generator, *, count=1, L0=math.inf, 
 
 
 def screens_from_model(model: ScreenModel, rng: np.random.Generator, count: int, progress=None):
-    """Draw ``count`` screens [rad] of a :class:`ScreenModel` (see :func:`phase_screens`)."""
+    """Draw ``count`` screens [rad] of a :class:`ScreenModel` (see :func:`phase_screens`).
+
+    Cost per screen of a pair (measured at N = 2048 on 2 cores): N² standard-normal
+    draws in float32 (the Gaussian coefficients need no more than float32's 24 bits:
+    the screen is a sum of N² of them, its statistics are set by the weights, which
+    stay float64), half of one complex128 inverse FFT (FFTW, measured plan, all cores),
+    and the low-order sum as one real matrix product of rank 2K.
+    """
     out = np.empty((count, model.n, model.n))
     amp = np.sqrt(model.lattice_weights)
     x = (np.arange(model.n) - model.n // 2) * model.dx
@@ -364,6 +391,7 @@ def screens_from_model(model: ScreenModel, rng: np.random.Generator, count: int,
         out[start] = a.real
         if start + 1 < count:
             out[start + 1] = a.imag
+        del a
         for s in range(start, min(start + 2, count)):
             out[s] += _low_order(model, rng, x)
         if progress is not None:
@@ -371,23 +399,40 @@ def screens_from_model(model: ScreenModel, rng: np.random.Generator, count: int,
     return out
 
 
+_DRAW_CHUNKS = 2   # row blocks of the lattice draws, one Generator each (fixed: results never depend on the cores)
+
+
+def _draw_coefficients(buf: np.ndarray, amp: np.ndarray, rng) -> None:
+    """buf = (a + i b) amp with a, b standard normal (float32 draws), in row blocks drawn
+    concurrently from child generators seeded from ``rng`` (numpy releases the GIL
+    while drawing)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    n = amp.shape[0]
+    seeds = rng.integers(0, 2**63, size=_DRAW_CHUNKS)
+    bounds = np.linspace(0, n, _DRAW_CHUNKS + 1).astype(int)
+
+    def fill(i):
+        lo, hi = bounds[i], bounds[i + 1]
+        draws = np.random.default_rng(seeds[i]).standard_normal((hi - lo, 2 * n), dtype=np.float32)
+        np.multiply(draws.view(np.complex64), amp[lo:hi], out=buf[lo:hi])
+
+    workers = min(_DRAW_CHUNKS, os.cpu_count() or 1)
+    if workers == 1:
+        for i in range(_DRAW_CHUNKS):
+            fill(i)
+        return
+    with ThreadPoolExecutor(workers) as pool:
+        list(pool.map(fill, range(_DRAW_CHUNKS)))
+
+
 def _lattice_pair(amp: np.ndarray, rng) -> np.ndarray:
     """Σ c exp(2πi f·x) on the FFT lattice, E|c|² = 2 amp²: real and imaginary parts are
-    two independent screens. Draws straight into an aligned buffer, one in-place FFT."""
-    n = amp.shape[0]
-    try:
-        import pyfftw
-    except ImportError:  # pragma: no cover - pyfftw is a dependency
-        c = rng.standard_normal((n, 2 * n)).view(np.complex128) * amp
-        import scipy.fft
-        return scipy.fft.ifft2(c, norm="forward", overwrite_x=True)
-    buf = pyfftw.empty_aligned((n, n), dtype="complex128")
-    rng.standard_normal(out=buf.view(np.float64))
-    buf *= amp
-    plan = pyfftw.FFTW(buf, buf, axes=(0, 1), direction="FFTW_BACKWARD",
-                       flags=("FFTW_ESTIMATE",), threads=1, normalise_idft=False)
-    plan.execute()
-    return buf
+    two independent screens. Draws straight into an aligned buffer, one in-place
+    inverse FFT on all cores (:func:`atmosphere._fft.inverse_fft2_in_place`)."""
+    buf = aligned_empty(amp.shape, "complex128")
+    _draw_coefficients(buf, amp, rng)
+    return inverse_fft2_in_place(buf)
 
 
 def _low_order(model: ScreenModel, rng, x) -> np.ndarray:
@@ -395,7 +440,9 @@ def _low_order(model: ScreenModel, rng, x) -> np.ndarray:
 
     Per level the frequencies form a tensor product fx_i = (i + u_i) h, fy_j = (j + v_j) h
     (offsets u, v uniform in ±1/2 per column/row when randomized, else 0), so each
-    cell's frequency is uniform in the cell and the sum costs one rank-K product.
+    cell's frequency is uniform in the cell and the sum costs one rank-K product,
+    evaluated as the real product [Re E, Im E] [Re T; −Im T] (rank 2K: half the work of
+    the complex product and no complex N² array).
     """
     if not model.levels:
         return 0.0
@@ -409,7 +456,8 @@ def _low_order(model: ScreenModel, rng, x) -> np.ndarray:
         c = (rng.standard_normal(w.shape) + 1j * rng.standard_normal(w.shape)) * np.sqrt(w)
         ey.append(np.exp(2j * np.pi * np.outer(x, fy)))
         t.append(c @ np.exp(2j * np.pi * np.outer(fx, x)))
-    return (np.concatenate(ey, axis=1) @ np.concatenate(t, axis=0)).real
+    e, tt = np.concatenate(ey, axis=1), np.concatenate(t, axis=0)
+    return np.concatenate([e.real, e.imag], axis=1) @ np.concatenate([tt.real, -tt.imag], axis=0)
 
 
 def opd_screens(n, dx, r0, rng: np.random.Generator, *, wavelength=5e-7, **kwargs):

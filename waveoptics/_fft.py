@@ -1,13 +1,16 @@
 """FFT backends: the one module that owns them.
 
 Two backends share one small interface (``empty``, ``fft2``, ``ifft2`` — unnormalised,
-in place, over the last two axes — and ``fft2_into(src, dst)``, out of place, which saves
-the copy pass of an unpadded propagation step):
+in place, over the last two axes — ``fft2_into(src, dst)``, out of place, which saves
+the copy pass of an unpadded propagation step, and ``transfer(data, shape, multiply,
+keep)``, the whole FFT → transfer function → inverse FFT of a propagation step):
 
 - :class:`FFTWBackend` — pyfftw, FFTW_MEASURE by default (planning cost amortises over
   the many steps of a propagation and is paid once per machine thanks to wisdom
-  persisted in the user cache directory; every later plan is rebuilt from that wisdom
-  in ~0.1 ms), threads = available cores, complex64 and complex128.
+  persisted in the user cache directory), threads = available cores, complex64 and
+  complex128. Plans are built once per (shape, strides, dtype, direction, alignment)
+  from that wisdom and kept, so a step pays no per-call planning; a zero-padded step's
+  transforms are pruned (module notes of :meth:`FFTWBackend.transfer`).
 - :class:`ScipyBackend` — ``scipy.fft`` with ``workers`` = available cores; the fallback
   when pyfftw is missing.
 
@@ -22,7 +25,14 @@ this library's header) before FFTW sees it; a file that fails is ignored with on
 and rewritten. Writes are atomic (temporary file + ``os.replace``).
 
 Nothing happens at import: the default backend is created on first use. The only state
-is caches (FFTW plans, wisdom, recycled buffers), never configuration.
+is caches (FFTW plans, wisdom, recycled buffers), never configuration. A cached plan
+references the last arrays it ran on (at most one set per plan) until the next
+transform of its kind or :meth:`FFTWBackend.release_buffers`.
+
+Planning a size this machine has no wisdom for takes seconds at 1024² and more (FFTW
+measures candidate algorithms); the first such plan of a process says so in one
+warning (:class:`PlanningNotice`), and ``lightsail wisdom`` plans the common sizes
+ahead (:func:`plan_ahead`).
 
 Large work arrays (>= 4 MiB) handed out by :meth:`FFTWBackend.empty` come from a
 small, byte-bounded pool: when the last array viewing a buffer is garbage-collected the
@@ -44,7 +54,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["FFTWBackend", "ScipyBackend", "get_backend", "use_backend", "describe", "available_backends"]
+__all__ = ["FFTWBackend", "ScipyBackend", "PlanningNotice", "get_backend", "use_backend", "describe",
+           "available_backends", "plan_ahead"]
 
 _current = contextvars.ContextVar("waveoptics_fft_backend", default=None)
 _defaults: dict = {}
@@ -85,6 +96,26 @@ _WISDOM_MAX_BYTES = 64 << 20
 _WISDOM_ENTRY = (r"  \([A-Za-z0-9_]{1,63} [0-9]{1,5} #x[0-9a-f]{1,5} #x[0-9a-f]{1,5} #x([0-9a-f]{1,3})"
                  r"(?: #x[0-9a-f]{1,8}){4}\)\n")
 _WISDOM_HEADER = r"\(fftw-[0-9][0-9a-z.-]* fftw[fl]?_wisdom(?: #x[0-9a-f]{1,8}){4}\n"
+
+
+def _import_pyfftw():
+    """``import pyfftw``. Its package init imports ``pyfftw.interfaces``, which imports
+    dask.array when dask is installed (1.5 s of a 3 s import on 2 loaded cores, for
+    an interface this library never uses); when dask.array is not imported yet, that
+    one optional import is skipped (``pyfftw.interfaces.dask_fft`` is then absent)."""
+    import sys
+
+    if "pyfftw" in sys.modules:
+        return sys.modules["pyfftw"]
+    block = "dask.array.fft" not in sys.modules
+    if block:
+        sys.modules["dask.array.fft"] = None  # makes `from dask.array.fft import ...` raise ImportError
+    try:
+        import pyfftw
+    finally:
+        if block and sys.modules.get("dask.array.fft", 0) is None:
+            del sys.modules["dask.array.fft"]
+    return pyfftw
 
 
 class _WisdomError(ValueError):
@@ -222,6 +253,34 @@ class _Recycled:
             pass
 
 
+class PlanningNotice(UserWarning):
+    """FFTW is measuring plans for a size it has no wisdom for (seconds, once per machine)."""
+
+
+# FFTW_MEASURE planning of a 2-D transform takes ~1 s from about 512 x 1024 samples up
+# (9.8 s for the four transforms of a first 2048² step on 2 loaded cores).
+_NOTICE_ELEMENTS = 1 << 19
+
+
+def _centre(big, small) -> tuple:
+    """Slices of the centred ``small`` window inside ``big`` (per axis)."""
+    return tuple(slice(b // 2 - s // 2, b // 2 - s // 2 + s) for b, s in zip(big, small))
+
+
+def _transfer_full(be, data: np.ndarray, shape: tuple, multiply, keep: tuple) -> np.ndarray:
+    """transfer() by whole 2-D transforms (any backend): pad, fft2, multiply, ifft2, crop."""
+    buf = be.empty(shape, data.dtype)
+    if shape == data.shape:
+        be.fft2_into(data, buf)
+    else:
+        buf[...] = 0
+        buf[_centre(shape, data.shape)] = data
+        be.fft2(buf)
+    multiply(buf)
+    be.ifft2(buf)
+    return buf if keep == shape else buf[_centre(shape, keep)].copy()
+
+
 class ScipyBackend:
     """``scipy.fft`` in place (``overwrite_x``), ``workers`` threads."""
 
@@ -252,18 +311,24 @@ class ScipyBackend:
         dst[...] = self._fft.fft2(src, workers=self.threads)
         return dst
 
+    def transfer(self, data: np.ndarray, shape, multiply, keep) -> np.ndarray:
+        """Unnormalised IFFT(multiply(FFT(data zero-padded to ``shape``))), the centred
+        ``keep`` window (see :meth:`FFTWBackend.transfer`)."""
+        return _transfer_full(self, data, tuple(shape), multiply, tuple(keep))
+
     def describe(self) -> str:
         return f"scipy.fft (pocketfft), {self.threads} threads"
 
 
 class FFTWBackend:
-    """pyfftw with plans from cached wisdom and persisted wisdom.
+    """pyfftw with cached plans and persisted wisdom.
 
-    The first transform of a (shape, dtype, direction, in/out-of-place) is planned with
+    The first transform of a kind (shape, strides, dtype, axes, direction, in/out of
+    place, alignment) builds its plan on the real arrays with FFTW_WISDOM_ONLY (~0.2 ms,
+    never touching the data); only when the wisdom lacks it is it first planned with
     ``effort`` on scratch arrays (FFTW_MEASURE overwrites what it plans on), which
-    produces wisdom; every transform then builds its plan on the real arrays with
-    FFTW_WISDOM_ONLY (~0.1 ms, never touching the data) and drops it, so no plan keeps
-    full-size template arrays or the caller's arrays alive.
+    produces the wisdom (saved at once). The plan is then kept and re-pointed at each
+    call's arrays (``update_arrays``, ~10 µs), so no step pays for planning.
 
     Parameters
     ----------
@@ -279,11 +344,12 @@ class FFTWBackend:
     name = "fftw"
 
     def __init__(self, effort: str = "FFTW_MEASURE", threads: int | None = None, wisdom: bool = True):
-        import pyfftw
-
+        pyfftw = _import_pyfftw()
         self._pyfftw = pyfftw
         self.effort, self.threads, self._wisdom = effort, threads or _cpu_count(), wisdom
         self._planned: set = set()
+        self._noticed: set = set()
+        self._plans: dict = {}
         self._lock = threading.RLock()
         self._pool = _BufferPool(lambda shape, dtype: pyfftw.empty_aligned(shape, dtype=dtype))
         if wisdom:
@@ -297,37 +363,76 @@ class FFTWBackend:
         return self._pool.take(shape, dtype)
 
     def release_buffers(self) -> None:
-        """Return the pooled free work buffers to the OS."""
+        """Return the pooled free work buffers to the OS and drop the cached plans (and
+        with them the references to the last arrays each ran on)."""
+        with self._lock:
+            self._plans.clear()
         self._pool.clear()
 
     def _flags(self, in_place: bool) -> tuple:
         return (self.effort, "FFTW_DESTROY_INPUT") if in_place else (self.effort,)
 
-    def _learn(self, shape, dtype, direction: str, in_place: bool) -> None:
-        """Plan once on scratch arrays with the full effort, so wisdom exists."""
-        key = (tuple(shape), np.dtype(dtype).str, direction, in_place)
+    def _notice(self, shape, dtype) -> None:
+        """One PlanningNotice per new large shape: FFTW_MEASURE will take seconds."""
+        if self.effort == "FFTW_ESTIMATE" or int(np.prod(shape)) < _NOTICE_ELEMENTS:
+            return
+        key = (tuple(shape), np.dtype(dtype).str)
+        if key in self._noticed:
+            return
+        self._noticed.add(key)
+        where = f"kept in {wisdom_path()}" if self._wisdom else "not kept (wisdom off)"
+        # warn_explicit with a location that has no source line: one line on stderr
+        warnings.warn_explicit(f"planning FFTW transforms for {shape[0]}x{shape[1]} {np.dtype(dtype).name} "
+                               f"(new size on this machine: seconds, once; {where}; `lightsail wisdom` plans "
+                               "the common sizes ahead)", PlanningNotice, "waveoptics._fft", 0)
+
+    def _learn(self, shape, dtype, axes, direction: str, in_place: bool, size=None) -> None:
+        """Plan once on scratch arrays with the full effort, so wisdom exists (``size``:
+        the 2-D size the notice names, default ``shape``)."""
+        key = (tuple(shape), np.dtype(dtype).str, axes, direction, in_place)
         if key in self._planned:
             return
+        self._notice(size or shape, dtype)
         a = self._pyfftw.empty_aligned(shape, dtype=dtype)
         b = a if in_place else self._pyfftw.empty_aligned(shape, dtype=dtype)
-        self._pyfftw.FFTW(a, b, axes=(-2, -1), direction=direction, flags=self._flags(in_place),
+        self._pyfftw.FFTW(a, b, axes=axes, direction=direction, flags=self._flags(in_place),
                           threads=self.threads)
         self._planned.add(key)
         if self._wisdom:
             self._save_wisdom()
 
-    def _run(self, src: np.ndarray, dst: np.ndarray, direction: str) -> np.ndarray:
-        in_place = src is dst
+    def _new_plan(self, src, dst, axes, direction: str, in_place: bool, size=None):
+        """A plan on the real arrays from wisdom (learnt first if missing)."""
+        flags = self._flags(in_place) + ("FFTW_WISDOM_ONLY",)
+        build = lambda fl: self._pyfftw.FFTW(src, dst, axes=axes, direction=direction,  # noqa: E731
+                                             threads=self.threads, flags=fl)
+        try:
+            return build(flags)
+        except RuntimeError:
+            self._learn(src.shape, src.dtype, axes, direction, in_place, size)
+        try:
+            return build(flags)
+        except RuntimeError:  # wisdom does not cover these arrays: ESTIMATE never touches data
+            return build(("FFTW_ESTIMATE",) + (("FFTW_DESTROY_INPUT",) if in_place else ()))
+
+    def _execute(self, src: np.ndarray, dst: np.ndarray, axes: tuple, direction: str, size=None) -> np.ndarray:
+        """Run the cached plan of this kind of transform on ``src`` -> ``dst`` (``size``:
+        the step's 2-D size, named by a planning notice)."""
+        in_place = src is dst or (src.ctypes.data == dst.ctypes.data and src.strides == dst.strides)
+        aligned = self._pyfftw.is_byte_aligned
+        key = (src.shape, src.strides, dst.strides, src.dtype.str, axes, direction, in_place,
+               aligned(src), aligned(dst))
         with self._lock:
-            self._learn(src.shape, src.dtype, direction, in_place)
-            try:
-                plan = self._pyfftw.FFTW(src, dst, axes=(-2, -1), direction=direction, threads=self.threads,
-                                         flags=self._flags(in_place) + ("FFTW_WISDOM_ONLY",))
-            except RuntimeError:  # wisdom does not cover these arrays: ESTIMATE never touches data
-                plan = self._pyfftw.FFTW(src, dst, axes=(-2, -1), direction=direction, threads=self.threads,
-                                         flags=("FFTW_ESTIMATE",) + (("FFTW_DESTROY_INPUT",) if in_place else ()))
+            plan = self._plans.get(key)
+            if plan is None:
+                plan = self._plans[key] = self._new_plan(src, dst, axes, direction, in_place, size)
+            else:
+                plan.update_arrays(src, dst)
             plan.execute()
         return dst
+
+    def _run(self, src: np.ndarray, dst: np.ndarray, direction: str) -> np.ndarray:
+        return self._execute(src, dst, (-2, -1), direction)
 
     def _usable(self, *arrays) -> bool:
         return all(self._pyfftw.is_byte_aligned(x) and x.flags.c_contiguous for x in arrays)
@@ -355,6 +460,38 @@ class FFTWBackend:
         """Unnormalised inverse 2-D FFT of ``a`` (no 1/N), in place."""
         return self._in_place(a, "FFTW_BACKWARD")
 
+    def transfer(self, data: np.ndarray, shape, multiply, keep) -> np.ndarray:
+        """Unnormalised IFFT(multiply(FFT(data zero-padded to ``shape``))), the centred
+        ``keep`` window: the FFT work of one transfer-function propagation step.
+
+        ``multiply(spectrum)`` multiplies the full spectrum (FFT order) in place. With
+        padding the transforms are pruned: the forward row pass runs only on the rows
+        that hold ``data`` (the others are zero and stay zero), and the inverse row
+        pass only on the rows of ``keep``; with 2x padding and ``keep`` = the input's
+        shape that is 0.5 + 1 + 1 + 0.5 passes of the padded array instead of the four
+        of a 2-D FFT pair (measured: 0.80x the padded pair's CPU time per direction).
+        Results equal the unpruned transforms within rounding.
+        """
+        shape, keep = tuple(shape), tuple(keep)
+        if shape == data.shape or data.ndim != 2:
+            return _transfer_full(self, data, shape, multiply, keep)
+        buf = self.empty(shape, data.dtype)
+        rows, cols = _centre(shape, data.shape)
+        buf[:rows.start] = 0
+        buf[rows.stop:] = 0
+        band = buf[rows]
+        band[:, :cols.start] = 0
+        band[:, cols.stop:] = 0
+        band[:, cols] = data
+        self._execute(band, band, (-1,), "FFTW_FORWARD", shape)
+        self._execute(buf, buf, (-2,), "FFTW_FORWARD", shape)
+        multiply(buf)
+        self._execute(buf, buf, (-2,), "FFTW_BACKWARD", shape)
+        krows, kcols = _centre(shape, keep)
+        kept = buf[krows]
+        self._execute(kept, kept, (-1,), "FFTW_BACKWARD", shape)
+        return buf if keep == shape else kept[:, kcols].copy()
+
     def _load_wisdom(self) -> None:
         """Import the persisted wisdom; a file that fails any check is ignored with one
         warning (it is rewritten after the next new plan)."""
@@ -380,11 +517,25 @@ class FFTWBackend:
         return f"pyfftw {v} ({self.effort}), {self.threads} threads, wisdom {wisdom_path() if self._wisdom else 'off'}"
 
 
+def plan_ahead(n: int, dtype="complex128", pad: int = 1, backend=None) -> None:
+    """Plan (and keep as wisdom) every transform of an n x n propagation step with
+    ``pad``-fold zero padding, the way :func:`waveoptics.angular_spectrum` runs it, so
+    the first real step of that size pays no planning (``lightsail wisdom``)."""
+    be = get_backend(backend)
+    shape = (int(n) * int(pad), int(n) * int(pad))
+    data = np.zeros((int(n), int(n)), dtype)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PlanningNotice)   # the caller says what it plans
+        be.transfer(data, shape, lambda spectrum: None, data.shape)
+        if hasattr(be, "release_buffers"):
+            be.release_buffers()
+
+
 def available_backends() -> list:
     """Names of the backends that can be created here."""
     names = ["scipy"]
     try:
-        import pyfftw  # noqa: F401
+        _import_pyfftw()
         names.insert(0, "fftw")
     except ImportError:
         pass

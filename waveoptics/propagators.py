@@ -122,7 +122,8 @@ def _flip_if_inverted(a: np.ndarray, m: float) -> np.ndarray:
 
 
 def _transfer_step(field: Field, z: float, pad: int, backend, tf_factory, n_out=None) -> Field:
-    """Shared body of the transfer-function propagators (FFT, multiply, inverse FFT).
+    """Shared body of the transfer-function propagators (FFT, multiply, inverse FFT:
+    the backend's ``transfer``, pruned when padded).
 
     ``tf_factory(shape, dx, z_e, scale)`` returns a function that multiplies a
     spectrum (FFT order) in place by the transfer function times ``scale``. The
@@ -133,17 +134,14 @@ def _transfer_step(field: Field, z: float, pad: int, backend, tf_factory, n_out=
     shape = _pad_shape(field.grid.shape, pad)
     keep = _keep_shape(field.grid.shape, shape, n_out)
     be = get_backend(backend)
-    buf = be.empty(shape, field.data.dtype)
-    if pad == 1:
-        be.fft2_into(field.data, buf)
-    else:
-        buf[...] = 0
-        buf[_centre_slices(shape, field.grid.shape)] = field.data
-        be.fft2(buf)
     scale = _plane_phase(z - z_e, field.wavelength) / (m * shape[0] * shape[1])
-    tf_factory(shape, field.grid.dx, z_e, field.wavelength, scale, field.data.dtype)(buf)
-    be.ifft2(buf)
-    out = buf if keep == shape else buf[_centre_slices(shape, keep)].copy()
+    multiply = tf_factory(shape, field.grid.dx, z_e, field.wavelength, scale, field.data.dtype)
+    transfer = getattr(be, "transfer", None)
+    if transfer is None:  # a backend with only the fft2 interface
+        from ._fft import _transfer_full
+        out = _transfer_full(be, field.data, shape, multiply, keep)
+    else:
+        out = transfer(field.data, shape, multiply, keep)
     out = _flip_if_inverted(out, m)
     return Field._trusted(out, Grid(keep, abs(m) * field.grid.dx), field.wavelength, c_out)
 
@@ -178,25 +176,32 @@ def _build_asm(shape, dtype, dx, z, wavelength, scale, band_limit) -> np.ndarray
     eq. 13: |f| < 1/(λ √((2 z/L)² + 1)) per axis, L = the (padded) window width.
     Built in blocks of ~32k samples (float64 arithmetic) so the only full-size array
     is the result: a step's peak memory stays at input + output + transfer function.
+    H depends on fx² and fy² only and fftfreq's negative frequencies are the exact
+    negatives of the positive ones, so one quadrant (indices 0..N/2 on each axis) is
+    computed and mirrored: bit for bit the full evaluation, at a quarter of the cost
+    (the first step of a new geometry pays it).
     """
     rows = max(1, 32768 // shape[1])
-    fy = _fft_freqs(shape[0], dx)
-    fx = _fft_freqs(shape[1], dx)[None, :]
+    qy, qx = shape[0] // 2 + 1, shape[1] // 2 + 1
+    fy = _fft_freqs(shape[0], dx)[:qy]
+    fx = _fft_freqs(shape[1], dx)[None, :qx]
     k = 2 * np.pi / wavelength
     factor = complex(scale) * _plane_phase(z, wavelength)
     keep_x = np.abs(wavelength * fx) < 1.0
-    keep_y = np.ones(shape[0], bool)
+    keep_y = np.ones(qy, bool)
     if band_limit:
         keep_x &= np.abs(fx) < 1.0 / (wavelength * math.hypot(2 * z / (shape[1] * dx), 1.0))
         keep_y = np.abs(fy) < 1.0 / (wavelength * math.hypot(2 * z / (shape[0] * dx), 1.0))
     h = np.empty(shape, dtype)
-    for start in range(0, shape[0], rows):
-        sl = slice(start, start + rows)
+    for start in range(0, qy, rows):
+        sl = slice(start, min(start + rows, qy))
         s = (wavelength * fx) ** 2 + (wavelength * fy[sl, None]) ** 2
         phase = -k * z * s / (1.0 + np.sqrt(np.maximum(1.0 - s, 0.0)))
         block = factor * np.exp(1j * phase)
         block[(s >= 1.0) | ~keep_x | ~keep_y[sl, None]] = 0
-        h[sl] = block
+        h[sl, :qx] = block
+    h[:qy, qx:] = h[:qy, shape[1] - qx:0:-1]   # column N - j mirrors column j
+    h[qy:] = h[shape[0] - qy:0:-1]             # row N - i mirrors row i
     return h
 
 
