@@ -21,13 +21,17 @@ Modules: :mod:`~lightsail.units` (the one unit parser of the CLI and TOML edge),
 :mod:`~lightsail.errors`, :mod:`~lightsail.cli` and :mod:`~lightsail.commands`.
 """
 
-from lightsail.efficiency import EfficiencyReport, efficiency
-from lightsail.errors import ConfigError, InputError, InternalError, SolverError, UnitError
-from lightsail.eta import NumericalOptions
-from lightsail.eta_a import SegmentAO
-from lightsail.launch import LaunchResult, launch
-from lightsail.return_light import ReturnLightResult, return_light
+from lightsail._lazy import lazy_api
+
+# name -> module: the API is imported on first use, so `lightsail --version` and
+# `import lightsail.units` do not load the physics, astropy and matplotlib.
+_API = {"efficiency": "efficiency", "EfficiencyReport": "efficiency", "ConfigError": "errors",
+        "InputError": "errors", "InternalError": "errors", "SolverError": "errors", "UnitError": "errors",
+        "NumericalOptions": "eta", "SegmentAO": "eta_a", "launch": "launch", "LaunchResult": "launch",
+        "return_light": "return_light", "ReturnLightResult": "return_light"}
 
 __all__ = ["launch", "LaunchResult", "NumericalOptions", "SegmentAO", "efficiency", "EfficiencyReport",
            "return_light", "ReturnLightResult", "InputError", "UnitError", "ConfigError", "SolverError",
            "InternalError"]
+
+__getattr__, __dir__ = lazy_api(__name__, _API)

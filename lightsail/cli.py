@@ -108,7 +108,25 @@ def main(argv=None) -> int:
             signal.signal(sig, signal.SIG_DFL if handler is None else handler)
 
 
+def _version_only(argv) -> bool:
+    """``lightsail --version``: answered before the subcommands (and the physics they
+    import) are loaded; the same line argparse's version action prints."""
+    args = sys.argv[1:] if argv is None else list(argv)
+    if args != ["--version"]:
+        return False
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        v = version("lightsail-optics")
+    except PackageNotFoundError:
+        v = "0+unknown"
+    print(f"lightsail-optics {v}")
+    return True
+
+
 def _main(argv) -> int:
+    if _version_only(argv):
+        return 0
     from lightsail.errors import Terminated, report
 
     try:

@@ -9,10 +9,11 @@ netCDF / zarr), :mod:`~lightsail.studies.engine` (Dask client, tasks, progress),
 cost), :mod:`~lightsail.studies.figures`.
 """
 
-from lightsail.studies.cost import CostModel
-from lightsail.studies.montecarlo import montecarlo
-from lightsail.studies.optimize import optimize
-from lightsail.studies.sweep import sweep
-from lightsail.studies.work import LaunchSpec, SegmentErrorModel, run_point
+from lightsail._lazy import lazy_api
 
 __all__ = ["sweep", "montecarlo", "optimize", "run_point", "LaunchSpec", "SegmentErrorModel", "CostModel"]
+
+# imported on first use: `lightsail <any command>` builds its parser without loading Dask
+__getattr__, __dir__ = lazy_api(__name__, {
+    "CostModel": "cost", "montecarlo": "montecarlo", "optimize": "optimize", "sweep": "sweep",
+    "LaunchSpec": "work", "SegmentErrorModel": "work", "run_point": "work"})
