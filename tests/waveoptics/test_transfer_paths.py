@@ -1,0 +1,32 @@
+"""The pruned FFTW transfer step (issue 16) equals the whole-transform path of scipy.fft
+to rounding, for every padding, output window, odd sizes and both dtypes; cached plans
+are re-pointed, never stale."""
+
+import numpy as np
+import pytest
+
+from waveoptics import Field, Grid
+from waveoptics._fft import FFTWBackend, ScipyBackend
+from waveoptics.propagators import _build_asm, angular_spectrum
+
+
+@pytest.mark.parametrize("n, pad, n_out", [(32, 2, None), (30, 2, 40), (33, 3, 21), (32, 1, 16)])
+@pytest.mark.parametrize("dtype, tol", [(np.complex128, 1e-12), (np.complex64, 2e-5)])
+def test_pruned_transfer_equals_whole_transforms(n, pad, n_out, dtype, tol, rng):
+    g = Grid(n, 1e-4)
+    data = (rng.standard_normal((n, n)) + 1j * rng.standard_normal((n, n))).astype(dtype)
+    f = Field(data, g, 1.064e-6)
+    be = FFTWBackend(effort="FFTW_ESTIMATE", wisdom=False)
+    for z in (0.05, 0.2):  # the second call reuses the cached plans on new buffers
+        a = angular_spectrum(f, z, pad=pad, n_out=n_out, backend=be).data
+        b = angular_spectrum(f, z, pad=pad, n_out=n_out, backend=ScipyBackend()).data
+        np.testing.assert_allclose(a, b, rtol=0, atol=tol * np.abs(b).max())
+
+
+def test_transfer_function_quadrant_mirror_matches_direct_evaluation():
+    shape, dx, z, wl = (12, 9), 1e-4, 0.3, 1.064e-6
+    h = _build_asm(shape, np.complex128, dx, z, wl, 1.0, False)
+    fy, fx = np.fft.fftfreq(shape[0], dx)[:, None], np.fft.fftfreq(shape[1], dx)[None, :]
+    s = (wl * fx) ** 2 + (wl * fy) ** 2
+    ref = np.exp(1j * (-2 * np.pi / wl * z * s / (1 + np.sqrt(1 - s)))) * np.exp(2j * np.pi * np.fmod(z, wl) / wl)
+    np.testing.assert_allclose(h, ref, rtol=1e-12)
