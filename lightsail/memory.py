@@ -61,6 +61,8 @@ def budget_type(text: str) -> int:
         return budget_bytes(text)
     except ParameterError as e:
         raise argparse.ArgumentTypeError(str(e)) from e
+    except OverflowError:
+        raise argparse.ArgumentTypeError(f"--memory-budget must be a finite size, e.g. 2GiB, got {text!r}") from None
 
 
 def add_memory_option(parser) -> None:

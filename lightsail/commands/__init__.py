@@ -27,6 +27,14 @@ def finite_float(text: str) -> float:
     return value
 
 
+def nonempty_text(text: str) -> str:
+    """argparse type of every free-text option: an empty value is refused (``--out ""``
+    would mean the current folder; ``--beam ""`` is no beam)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty value is not allowed; give one, or leave the option out")
+    return text
+
+
 class OneLineParser(argparse.ArgumentParser):
     """argparse with one-line usage errors (exit code 2, no usage dump) and the help layout
     of :class:`lightsail.commands._help.HelpFormatter` (defaults with units, examples);
@@ -35,6 +43,9 @@ class OneLineParser(argparse.ArgumentParser):
     def add_argument(self, *args, **kwargs):
         if kwargs.get("type") is float:
             kwargs["type"] = finite_float
+        elif kwargs.get("type") is None and kwargs.get("action") in (None, "store", "append") \
+                and "choices" not in kwargs:
+            kwargs["type"] = nonempty_text
         return super().add_argument(*args, **kwargs)
 
     def __init__(self, *args, **kwargs):

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import sys
 
+from lightsail.memory import add_memory_option
 from lightsail.units import positive_quantity, quantity
 
 NAME = "efficiency"
@@ -50,7 +51,15 @@ def add_arguments(p) -> None:
                         "the 2-D engine (cross-check)")
     p.add_argument("--n", type=int, default=1024, help="2-D: source grid side [samples]")
     p.add_argument("--json", action="store_true", help="print one JSON record per distance")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing --plot file")
+    add_memory_option(p)
     p.add_argument("--plot", default=None, help="write a PNG: eta vs z and the sail-plane irradiance (default: none)")
+
+
+EFFICIENCY_2D_BASE = 64 * 2**20
+EFFICIENCY_2D_PER_SAMPLE = 256
+"""Peak memory of the 2-D engine [bytes]: tracemalloc 48 MiB at n = 256 and 53 MiB at 512
+(~27 B per sample above the base); 256 B per sample bounds the padded transforms."""
 
 
 def run(args) -> int:
@@ -59,6 +68,15 @@ def run(args) -> int:
     from lightsail.output import dumps_json
     from lightsail.progress import from_args
 
+    from lightsail.memory import check_memory
+    from lightsail.output import check_output_file
+
+    if args.plot is not None:
+        check_output_file(args.plot, "--plot", overwrite=args.overwrite)
+    if args.method == "2d" or args.aperture == "hexagonal":
+        check_memory(EFFICIENCY_2D_BASE + EFFICIENCY_2D_PER_SAMPLE * args.n**2, args.memory_budget,
+                     f"the 2-D engine at --n {args.n}",
+                     "a smaller --n")
     with from_args(args, "efficiency: distances", unit="distance") as progress:
         report = efficiency(args.distance, progress=progress, aperture_diameter=args.aperture_diameter,
                             sail_diameter=args.sail_diameter, wavelength=args.wavelength, beam=args.beam,

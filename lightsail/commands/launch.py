@@ -11,7 +11,6 @@ from __future__ import annotations
 import contextlib
 import math
 import sys
-from pathlib import Path
 from types import MappingProxyType
 
 from lightsail.errors import InputError

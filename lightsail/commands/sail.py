@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 
 from lightsail.errors import InputError
+from lightsail.memory import add_memory_option
 from lightsail.units import positive_quantity, quantity, to_si
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
@@ -107,6 +108,8 @@ def add_arguments(parser) -> None:
         _sail_arguments(p)
         _beam_arguments(p)
         p.add_argument("--json", action="store_true", help="print the JSON record")
+        p.add_argument("--overwrite", action="store_true", help="replace an existing --plot file")
+        add_memory_option(p)
     f.add_argument("--offset", type=_pair("m", "--offset"), default=(0.0, 0.0),
                    help="sail displacement from the beam axis [m], X or X,Y, e.g. 5cm (default 0)")
     f.add_argument("--tilt", type=_pair("rad", "--tilt"), default=(0.0, 0.0), help="sail tilt [rad], θx or θx,θy, e.g. 1deg (default 0)")
@@ -172,10 +175,29 @@ def _projector(args):
     return irr
 
 
+SAIL_BASE_BYTES = 64 * 2**20
+SAIL_BYTES_PER_SAMPLE = 512
+"""Peak memory of the sail maps [bytes]: tracemalloc 59-60 MiB at --n 128-256 with the
+512² projector field; 512 B per map and projector sample bounds the stiffness stencils."""
+
+
+def _check_memory(args) -> None:
+    from lightsail.memory import check_memory
+
+    side = max(args.n, 512 if args.beam == "projector" and args.irradiance is None else 0)
+    check_memory(SAIL_BASE_BYTES + SAIL_BYTES_PER_SAMPLE * (args.n**2 + side**2), args.memory_budget,
+                 f"sail maps of --n {args.n}", "a smaller --n")
+
+
 def _forces(args) -> int:
     from lightsail.output import dumps_json
     from lightsail.sail import analyze
 
+    from lightsail.output import check_output_file
+
+    if args.plot is not None:
+        check_output_file(args.plot, "--plot", overwrite=args.overwrite)
+    _check_memory(args)
     sail, irr = _sail(args), _irradiance(args)
     result = analyze(sail, irr, offset=args.offset, tilt=args.tilt, beta=args.beta)
     rec = result.record
@@ -201,6 +223,7 @@ def _stability(args) -> int:
     from lightsail.output import dumps_json
     from lightsail.sail import stability_run
 
+    _check_memory(args)
     res = stability_run(_sail(args), _irradiance(args), duration=args.duration, jitter_rms=args.jitter,
                         correlation_time=args.correlation_time, distance=args.distance,
                         initial_offset=args.initial_offset, initial_tilt=args.initial_tilt, seed=args.seed)

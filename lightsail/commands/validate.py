@@ -9,7 +9,6 @@ summary list them), 2 for bad input such as an unknown case name.
 import sys
 from pathlib import Path
 
-from lightsail.errors import InputError
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
 
@@ -30,6 +29,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--quick", action="store_true",
                         help="quick form of every case (a few minutes in all instead of ~20)")
     parser.add_argument("--list", action="store_true", help="list the cases and exit")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="write into an --out folder lightsail did not make (its other files are kept)")
     parser.add_argument("--json", action="store_true",
                         help="also print results.json to stdout (progress stays on stderr)")
 
@@ -72,9 +73,12 @@ def run(args) -> int:
     from validation.report import results_dict, write_report
     from validation.runner import run_cases
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"--out must be a folder, but {out} is a file; give a folder path")
+    from lightsail.output import MARKER, atomic_write_text, check_output_folder, is_marked
+
+    out = check_output_folder(args.out, command=NAME, overwrite=args.overwrite)
+    if not is_marked(out) and (not out.exists() or not any(out.iterdir())):
+        out.mkdir(parents=True, exist_ok=True)  # ours from the start: the marker before any case writes
+        atomic_write_text(out / MARKER, '{"command": "validate"}\n')
     quiet = getattr(args, "quiet", False)  # --quiet: no per-case lines; the verdict is still printed
     result = run_cases(args.cases, out, args.quick, log=(lambda line: None) if quiet else _log)
     html_path, _ = write_report(result)

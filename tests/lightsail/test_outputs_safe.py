@@ -1,0 +1,177 @@
+"""Nothing lost (issue 15 items 2-4): outputs never replace what the command did not make,
+the folder swap is atomic, SIGINT/SIGTERM clean up, memory budgets refuse before
+allocating, corrupt launch folders give one line."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from lightsail.cli import main
+from lightsail.output import MARKER, write_folder
+
+
+def _one_line(capsys) -> str:
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "Traceback" not in err[0], err
+    return err[0]
+
+
+LAUNCH = ["launch", "--eta", "closed-form", "--t-end", "20s", "--quiet"]
+PROPAGATE = ["propagate", "--w0", "1mm", "--wavelength", "1um", "--distance", "1m", "--n", "32", "--dx", "0.2mm"]
+SCREENS = ["atmosphere", "screens", "--n", "16", "--dx", "1cm", "--r0", "10cm", "--seed", "1"]
+
+
+def test_launch_refuses_a_folder_it_did_not_make_and_keeps_the_users_files(tmp_path, capsys):
+    out = tmp_path / "mine"
+    out.mkdir()
+    for name in ("timeseries_mine.csv", "scenario.toml", "launch.png"):
+        (out / name).write_text("user data")
+    assert main([*LAUNCH, "--out", str(out)]) == 2
+    assert "--overwrite" in _one_line(capsys)
+    assert sorted(p.name for p in out.iterdir()) == ["launch.png", "scenario.toml", "timeseries_mine.csv"]
+    assert all((out / n).read_text() == "user data" for n in ("timeseries_mine.csv", "launch.png"))
+
+
+def test_a_marked_folder_is_replaced_whole_by_one_swap(tmp_path, monkeypatch):
+    out = tmp_path / "o"
+    write_folder(out, {"a.txt": lambda p: p.write_text("1"), "summary.json": lambda p: p.write_text("{}")},
+                 last="summary.json", command="launch")
+    assert json.loads((out / MARKER).read_text())["command"] == "launch"
+    calls = []
+    import lightsail.output as output
+
+    real = output.exchange
+    monkeypatch.setattr(output, "exchange", lambda a, b: calls.append((a, b)) or real(a, b))
+    write_folder(out, {"summary.json": lambda p: p.write_text("{}")}, last="summary.json", command="launch")
+    assert calls and sorted(p.name for p in out.iterdir()) == [MARKER, "summary.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]  # no temporary or old folder left
+
+
+def test_the_fallback_swap_without_renameat2_leaves_a_whole_folder(tmp_path, monkeypatch):
+    import lightsail.output as output
+
+    out = tmp_path / "o"
+    write_folder(out, {"a.txt": lambda p: p.write_text("1")}, last="a.txt", command="launch")
+    monkeypatch.setattr(output, "exchange", lambda a, b: False)
+    write_folder(out, {"b.txt": lambda p: p.write_text("2")}, last="b.txt", command="launch")
+    assert sorted(p.name for p in out.iterdir()) == [MARKER, "b.txt"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]
+
+
+def test_a_crash_while_writing_keeps_the_previous_folder_whole(tmp_path):
+    out = tmp_path / "o"
+    write_folder(out, {"summary.json": lambda p: p.write_text('{"run": 1}')}, last="summary.json", command="launch")
+
+    def crash(path):
+        raise RuntimeError("disk full")
+    with pytest.raises(RuntimeError):
+        write_folder(out, {"t.csv": lambda p: p.write_text("new"), "summary.json": crash}, last="summary.json",
+                     command="launch")
+    assert json.loads((out / "summary.json").read_text()) == {"run": 1} and not (out / "t.csv").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]
+
+
+@pytest.mark.parametrize("argv", [[*LAUNCH, "--out", ""], [*PROPAGATE, "--out", ""], [*SCREENS, "--out", ""]])
+def test_an_empty_out_is_refused(argv, capsys):
+    with pytest.raises(SystemExit) as e:  # argparse refuses it while parsing
+        main(argv)
+    assert e.value.code == 2 and "empty" in _one_line(capsys)
+
+
+@pytest.mark.parametrize("argv, name", [(PROPAGATE, "x.npz"), (SCREENS, "x.fits")])
+def test_data_and_plot_paths_must_differ(argv, name, tmp_path, capsys):
+    path = str(tmp_path / name)
+    assert main([*argv, "--out", path, "--plot", path]) == 2
+    assert "same file" in _one_line(capsys) and not os.path.exists(path)
+
+
+@pytest.mark.parametrize("kind", ["symlink", "fifo", "file"])
+def test_a_link_fifo_or_existing_file_is_never_replaced(kind, tmp_path, capsys):
+    target, out = tmp_path / "target.npz", tmp_path / "out.npz"
+    target.write_text("keep")
+    if kind == "symlink":
+        out.symlink_to(target)
+    elif kind == "fifo":
+        os.mkfifo(out)
+    else:
+        out.write_text("keep")
+    extra = ["--overwrite"] if kind != "file" else []
+    assert main([*PROPAGATE, "--out", str(out), *extra]) == 2
+    _one_line(capsys)
+    assert target.read_text() == "keep"
+    assert (out.is_symlink() if kind == "symlink" else
+            (out.is_fifo() if kind == "fifo" else out.read_text() == "keep"))
+
+
+def test_dev_null_is_refused_not_replaced(capsys):
+    assert main([*PROPAGATE, "--out", "/dev/null", "--overwrite"]) == 2
+    assert "not a regular file" in _one_line(capsys)
+
+
+@pytest.mark.parametrize("content", ["[]", "not json", "[" * 100000, '{"eta_source": "x"'])
+def test_a_corrupt_launch_summary_gives_one_line(content, tmp_path, capsys):
+    out = tmp_path / "l"
+    assert main([*LAUNCH, "--out", str(out)]) == 0
+    capsys.readouterr()
+    (out / "summary.json").write_text(content)
+    assert main(["return-light", str(out), "--quiet", "--nodes", "2", "--max-nodes", "2"]) == 2
+    _one_line(capsys)
+
+
+def test_deeply_nested_toml_gives_one_line(tmp_path, capsys):
+    (tmp_path / "deep.toml").write_text("a = " + "[" * 100000 + "]" * 100000 + "\n")
+    assert main(["launch", str(tmp_path / "deep.toml"), "--out", str(tmp_path / "o")]) == 2
+    assert "nested" in _one_line(capsys)
+
+
+@pytest.mark.parametrize("argv, word", [
+    (["propagate", "--w0", "1mm", "--wavelength", "1um", "--distance", "1m", "--n", "16384", "--dx", "0.05mm",
+      "--memory-budget", "64MiB"], "--n <="),
+    ([*SCREENS, "--n", "1024", "--count", "1000", "--memory-budget", "64MiB"], "--count <="),
+    ([*LAUNCH, "--t-end", "1e12s", "--no-stop-at-vf", "--memory-budget", "300MiB"], "--dt-out >="),
+    ([*LAUNCH, "--dt-out", "1ns", "--memory-budget", "300MiB"], "dt_out >="),
+    (["return-light", "x", "--nodes", "100000", "--max-nodes", "100000", "--memory-budget", "1GiB"], "--max-nodes"),
+    (["return-light", "x", "--nodes", "100000"], "max_nodes"),
+    (["efficiency", "--aperture-diameter", "4km", "--sail-diameter", "2m", "--wavelength", "1060nm", "--distance",
+      "4e9m", "--method", "2d", "--n", "65536", "--memory-budget", "1GiB"], "2-D engine"),
+    (["sail", "forces", "--beam-radius", "1m", "--power", "1GW", "--n", "65536", "--memory-budget", "1GiB"], "--n"),
+])
+def test_memory_refusals_under_a_small_budget(argv, word, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    argv = [a if a != "--out" else a for a in argv]
+    if argv[0] in ("propagate", "atmosphere", "launch") and "--out" not in argv:
+        argv += ["--out", str(tmp_path / ("o.fits" if argv[0] == "atmosphere" else "o.npz" if argv[0] == "propagate"
+                                          else "o"))]
+    start = time.monotonic()
+    assert main(argv) == 2
+    line = _one_line(capsys)
+    assert word in line and time.monotonic() - start < 30
+    assert not [p for p in tmp_path.iterdir()]
+
+
+@pytest.mark.parametrize("sig, code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_signals_remove_temporary_files_and_exit_with_one_line(sig, code, tmp_path):
+    """Signals at several delays during a launch (after start-up): exit 130/143 with one
+    line, or the finished launch; never a temporary file or half a folder."""
+    for delay in (1.5, 3.0, 4.5):
+        out = tmp_path / f"o{delay}"
+        proc = subprocess.Popen([sys.executable, "-m", "lightsail.cli", *LAUNCH, "--t-end", "600s", "--dt-out",
+                                 "0.01s", "--out", str(out)], stderr=subprocess.PIPE, stdout=subprocess.PIPE,
+                                text=True, cwd=tmp_path)
+        time.sleep(delay)
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=120)
+        leftovers = [p.name for p in tmp_path.iterdir() if p.name.startswith(".")]
+        assert not leftovers, leftovers
+        if proc.returncode == 0:  # finished before the signal
+            assert (out / "summary.json").is_file()
+            continue
+        assert proc.returncode == code and len(err.strip().splitlines()) == 1, (delay, proc.returncode, err)
+        assert "Traceback" not in err and not out.exists()
