@@ -177,9 +177,14 @@ SCREEN_WORKSPACE_PER_SAMPLE = 128
 """Per-screen FFT workspace per sample of one screen [bytes] (complex spectra, subharmonics)."""
 
 
+SCREEN_BASE_BYTES = 64 * 2**20
+"""Fixed part [bytes]: FITS writer, preview figure, libraries loaded for the command
+(tracemalloc: 70 MiB at 10 screens of 256², 120 MiB at 50, i.e. ~45 MiB + 20 B/sample)."""
+
+
 def screen_cube_bytes(n: int, count: int, dtype: str) -> int:
     """Peak memory estimate of ``atmosphere screens`` [bytes]."""
-    return int(count * n**2 * (SCREEN_BYTES_PER_SAMPLE + np.dtype(dtype).itemsize)
+    return int(SCREEN_BASE_BYTES + count * n**2 * (SCREEN_BYTES_PER_SAMPLE + np.dtype(dtype).itemsize)
                + SCREEN_WORKSPACE_PER_SAMPLE * n**2)
 
 
@@ -187,7 +192,8 @@ def _fitting_count(args) -> int:
     from lightsail.memory import budget_bytes
 
     per = args.n**2 * (SCREEN_BYTES_PER_SAMPLE + np.dtype(args.dtype).itemsize)
-    return max(int((budget_bytes(args.memory_budget) - SCREEN_WORKSPACE_PER_SAMPLE * args.n**2) // per), 0)
+    fixed = SCREEN_BASE_BYTES + SCREEN_WORKSPACE_PER_SAMPLE * args.n**2
+    return max(int((budget_bytes(args.memory_budget) - fixed) // per), 0)
 
 
 def _write_fits(path, cube, piston, model, args) -> None:
