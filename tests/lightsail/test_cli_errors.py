@@ -86,6 +86,8 @@ def _unit_options() -> list:
     for path, sub in _subparsers().items():
         needs_positional = any(not a.option_strings and a.nargs in (None, "+", "A...") for a in sub._actions)
         for action in sub._actions:
+            if action.dest == "memory_budget":  # a size: a bare number is bytes, like 4294967296
+                continue
             unit = _unit_of(action) if action.option_strings else None
             by_argparse = callable(action.type) and action.type not in (int, float, str)
             if unit is not None and (by_argparse or not needs_positional):
@@ -196,11 +198,15 @@ def test_wavelength_without_unit_names_the_example_of_the_issue(tmp_path):
 
 
 def _angle_options() -> list:
-    """(command path, option, its unit) for every option whose converter takes an angle."""
+    """(command path, option, its unit) for every option whose converter takes an angle
+    (free text, which takes anything non-empty, is not one)."""
+    from lightsail.commands import nonempty_text
+
     found = []
     for path, sub in _subparsers().items():
         for action in sub._actions:
-            if action.option_strings and callable(action.type) and _converts(action.type, "1 deg"):
+            if action.option_strings and callable(action.type) and action.type is not nonempty_text \
+                    and _converts(action.type, "1 deg"):
                 found.append((path, action.option_strings[-1], action.type))
     return found
 
