@@ -271,9 +271,17 @@ def _restated(e: SamplingError, setup: _Setup, z: float, n: int, n_out: int, wha
 
 
 def _prepare_2d(setup: _Setup) -> tuple:
-    """Sources at n and n/2 (built once per table)."""
+    """Sources at n, n/2 and n/4 (built once per table; the n/4 one, which only checks
+    the convergence order, is _REFUSED when that grid does not resolve the aperture)."""
     n, _ = _sizes_2d(setup)
-    return _source_2d(setup, n), _source_2d(setup, n // 2)
+    try:
+        quarter = _source_2d(setup, n // 4)
+    except (SamplingError, ParameterError):
+        quarter = _REFUSED
+    return _source_2d(setup, n), _source_2d(setup, n // 2), quarter
+
+
+_REFUSED = "refused"  # the n/4 source of _prepare_2d when its grid is refused
 
 
 def _evaluate_2d(setup: _Setup, z: float, sources: tuple | None = None):
@@ -304,7 +312,7 @@ def _evaluate_2d(setup: _Setup, z: float, sources: tuple | None = None):
     """
     n, n_out = _sizes_2d(setup)
     plan, plan_coarse, plan_half = _plans_2d(setup, z, n, n_out)  # refuse before any work
-    fine_src, coarse_src = _prepare_2d(setup) if sources is None else sources
+    fine_src, coarse_src, *quarter_src = _prepare_2d(setup) if sources is None else sources
     trans = fine_src.transmission
     field, beta = _focused(setup, fine_src, z)
     fine, out = _sail_power_2d(setup, field, plan)
@@ -312,7 +320,8 @@ def _evaluate_2d(setup: _Setup, z: float, sources: tuple | None = None):
     half_out, _ = _sail_power_2d(setup, field, plan_half)
     d_n, d_out = fine - coarse, fine - half_out
     irr_err = float(np.max(np.abs(np.abs(out.data) ** 2 - np.abs(out_coarse.data) ** 2)))
-    factor, dn_bound, irr_bound = _order_factor(setup, z, n, n_out, coarse, d_n, out_coarse, irr_err)
+    factor, dn_bound, irr_bound = _order_factor(setup, z, n, n_out, coarse, d_n, out_coarse, irr_err,
+                                                (quarter_src or [None])[0])
     eta = fine + (d_n / 3.0 if factor == 1.0 else 0.0) + d_out / 3.0  # Richardson only where asymptotic
     rounding = _ROUNDING_32 * math.sqrt(n)  # complex64 source: two length-n sums per sample
     err = factor * dn_bound + abs(d_out) + rounding * abs(eta)  # see docstring: F Δ_n' + |Δ_out|
@@ -334,7 +343,7 @@ _ROUNDING_32 = float(np.finfo(np.float32).eps)  # per-sum relative rounding scal
 
 
 def _order_factor(setup: _Setup, z: float, n: int, n_out: int, coarse: float, d_n: float, out_coarse,
-                  irr_err: float) -> tuple:
+                  irr_err: float, quarter_src=None) -> tuple:
     """(F, Δ_n', irradiance Δ'): the third sampling n/4 (docstring of :func:`_evaluate_2d`).
 
     Δ' = max(|Δ_n|, |Δ_q|/4) with Δ_q = eta(n/2) − eta(n/4): a difference that is
@@ -345,8 +354,10 @@ def _order_factor(setup: _Setup, z: float, n: int, n_out: int, coarse: float, d_
     """
     try:
         plan_q = _sail_plan(setup, _grid_2d(setup, n // 4), z, n_out)
-        quarter_src = _source_2d(setup, n // 4)
+        quarter_src = _source_2d(setup, n // 4) if quarter_src is None else quarter_src  # prepared: a table
     except (SamplingError, ParameterError):
+        return 3.0, abs(d_n), irr_err
+    if quarter_src is _REFUSED:
         return 3.0, abs(d_n), irr_err
     quarter, out_q = _sail_power_2d(setup, _focused(setup, quarter_src, z)[0], plan_q)
     d_q = abs(coarse - quarter)

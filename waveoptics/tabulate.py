@@ -47,12 +47,16 @@ class Refinement:
         ``fit(log z nodes, values)`` of the final nodes (a function of log z).
     miss : float
         Largest miss at the final interval midpoints (absolute or relative).
+    resolved : bool
+        Every final midpoint passes (its miss is below the tolerance, or below the
+        midpoint value's own error when ``floor`` is given).
     """
 
     nodes: tuple
     results: dict
     interpolant: object
     miss: float
+    resolved: bool = True
 
 
 def _evaluate_many(evaluate, zs, pool, progress, counter, cache: dict) -> None:
@@ -73,7 +77,7 @@ def _misses(interpolant, mids, actual, relative: bool) -> np.ndarray:
 
 def refine_log_z(evaluate, z_min: float, z_max: float, *, n_nodes: int, value, fit, tolerance: float,
                  relative: bool = False, max_refinements: int | None = None, max_nodes: int = 4096,
-                 workers: int = 1, progress=None) -> Refinement:
+                 workers: int = 1, progress=None, floor=None) -> Refinement:
     """Locally refined log-z nodes of ``evaluate`` (module notes).
 
     Parameters
@@ -98,6 +102,11 @@ def refine_log_z(evaluate, z_min: float, z_max: float, *, n_nodes: int, value, f
         Upper limit on the node count.
     progress : callable(done, total), optional
         After each evaluation (total grows on refinement).
+    floor : callable(result) -> float, optional
+        The absolute error of a result's value: an interval is split only when its
+        midpoint misses by more than that error too (a miss inside the value's own
+        error cannot be resolved by more nodes; splitting there only chases the
+        evaluation's noise).
     """
     if not (math.isfinite(tolerance) and tolerance > 0):
         raise ParameterError(f"tolerance must be finite and > 0, got {tolerance!r} (0 would refine to max_nodes)")
@@ -109,10 +118,15 @@ def refine_log_z(evaluate, z_min: float, z_max: float, *, n_nodes: int, value, f
             mids = [math.sqrt(a * b) for a, b in zip(nodes[:-1], nodes[1:])]
             _evaluate_many(evaluate, mids, pool, progress, counter, cache)
             interp = fit(np.log(nodes), np.array([value(cache[x]) for x in nodes]))
-            errs = _misses(interp, np.array(mids), np.array([value(cache[m]) for m in mids]), relative)
-            bad = [m for m, e in zip(mids, errs) if e >= tolerance]
+            actual = np.array([value(cache[m]) for m in mids])
+            errs = _misses(interp, np.array(mids), actual, relative)
+            limit = np.full(len(mids), tolerance)
+            if floor is not None:
+                noise = np.array([floor(cache[m]) for m in mids])
+                limit = np.maximum(limit, noise / np.abs(actual) if relative else noise)
+            bad = [m for m, e, lim in zip(mids, errs, limit) if e >= lim]
             if not bad or it == max_refinements or len(nodes) + len(bad) > max_nodes:
-                return Refinement(tuple(nodes), cache, interp, float(errs.max()))
+                return Refinement(tuple(nodes), cache, interp, float(errs.max()), not bad)
             nodes, it = sorted(nodes + bad), it + 1
 
 
@@ -189,7 +203,12 @@ def efficiency_table(z, *, wavelength, sail_diameter, aperture_diameter, beam="u
         Initial log-spaced node count (>= 4).
     tolerance : float
         Required max |interpolant - direct| at midpoints [dimensionless]; the default
-        5e-7 leaves a factor 2 for points between the checked midpoints (< 1e-6).
+        5e-7 leaves a factor 2 for points between the checked midpoints (< 1e-6). For
+        the 2-D engine a midpoint also passes when its miss is below that midpoint's own
+        eta error estimate (``eta_error``, typically 1e-6 to 1e-4): more nodes cannot
+        resolve a miss inside the values' own error, and refining to 5e-7 there took
+        hundreds of evaluations (> 480 for the default hexagonal launch) without
+        changing any node's value or error.
     max_refinements : int
         Rounds of splitting failing intervals at their (already evaluated) midpoints.
     max_nodes : int
@@ -216,14 +235,32 @@ def efficiency_table(z, *, wavelength, sail_diameter, aperture_diameter, beam="u
         raise ParameterError(f"z must hold at least two distinct distances > 0 [m], got {z!r}")
     if n_nodes < 4:
         raise ParameterError(f"n_nodes must be >= 4, got {n_nodes}")
-    sources = _prepare_2d(setup) if setup.method == "2d" else None  # z-independent, built once
-    ref = refine_log_z(lambda x: _evaluate(setup, x, sources), float(zz.min()), float(zz.max()),
-                       n_nodes=int(n_nodes), value=lambda r: r.eta, fit=_spline, tolerance=tolerance,
-                       max_refinements=max_refinements, max_nodes=max_nodes, workers=workers, progress=progress)
-    if ref.miss >= tolerance:
+    two_d = setup.method == "2d"
+    sources = _prepare_2d(setup) if two_d else None  # z-independent, built once
+    with _blas_threads(1 if two_d and workers > 1 else None):
+        ref = refine_log_z(lambda x: _evaluate(setup, x, sources), float(zz.min()), float(zz.max()),
+                           n_nodes=int(n_nodes), value=lambda r: r.eta, fit=_spline, tolerance=tolerance,
+                           max_refinements=max_refinements, max_nodes=max_nodes, workers=workers,
+                           progress=progress, floor=(lambda r: r.eta_error) if two_d else None)
+    if not ref.resolved:
         warnings.warn(f"efficiency_table: interpolation error {ref.miss:.2e} >= tolerance {tolerance:.1e} "
                       f"with {len(ref.nodes)} nodes; raise max_refinements/max_nodes", stacklevel=2)
     return _table(setup, np.array(ref.nodes), [ref.results[x] for x in ref.nodes], ref.interpolant, ref.miss)
+
+
+def _blas_threads(limit):
+    """BLAS limited to ``limit`` threads inside the block (None: unchanged). The 2-D
+    engine's matrix Fourier transforms are BLAS products; with ``workers`` distances in
+    parallel, one BLAS thread each keeps the threads at the cores instead of workers x
+    cores (oversubscribed OpenBLAS threads spin: measured 30x slower products on 2 loaded
+    cores)."""
+    import contextlib
+
+    if limit is None:
+        return contextlib.nullcontext()
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limit, user_api="blas")
 
 
 def _table(setup, nodes, results, spline, err) -> EfficiencyTable:
