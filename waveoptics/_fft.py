@@ -100,21 +100,23 @@ _WISDOM_HEADER = r"\(fftw-[0-9][0-9a-z.-]* fftw[fl]?_wisdom(?: #x[0-9a-f]{1,8}){
 
 def _import_pyfftw():
     """``import pyfftw``. Its package init imports ``pyfftw.interfaces``, which imports
-    dask.array when dask is installed (1.5 s of a 3 s import on 2 loaded cores, for
-    an interface this library never uses); when dask.array is not imported yet, that
-    one optional import is skipped (``pyfftw.interfaces.dask_fft`` is then absent)."""
+    dask.array and scipy.fftpack when they are installed (1.5 s and 0.4 s of a 3 s import
+    on 2 loaded cores, for interfaces this library never uses); those two optional
+    imports are skipped when not loaded yet. The skipped interfaces stay importable
+    (``from pyfftw.interfaces import scipy_fft`` imports the submodule on demand)."""
     import sys
 
     if "pyfftw" in sys.modules:
         return sys.modules["pyfftw"]
-    block = "dask.array.fft" not in sys.modules
-    if block:
-        sys.modules["dask.array.fft"] = None  # makes `from dask.array.fft import ...` raise ImportError
+    blocked = [m for m in ("dask.array.fft", "scipy.fftpack") if m not in sys.modules]
+    for m in blocked:
+        sys.modules[m] = None  # makes `import m` / `from m import ...` raise ImportError
     try:
         import pyfftw
     finally:
-        if block and sys.modules.get("dask.array.fft", 0) is None:
-            del sys.modules["dask.array.fft"]
+        for m in blocked:
+            if m in sys.modules and sys.modules[m] is None:
+                del sys.modules[m]
     return pyfftw
 
 

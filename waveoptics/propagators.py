@@ -16,6 +16,7 @@ rebuilt per call.
 """
 
 import math
+import os
 from collections import OrderedDict
 
 import numpy as np
@@ -178,8 +179,9 @@ def _build_asm(shape, dtype, dx, z, wavelength, scale, band_limit) -> np.ndarray
     is the result: a step's peak memory stays at input + output + transfer function.
     H depends on fx² and fy² only and fftfreq's negative frequencies are the exact
     negatives of the positive ones, so one quadrant (indices 0..N/2 on each axis) is
-    computed and mirrored: bit for bit the full evaluation, at a quarter of the cost
-    (the first step of a new geometry pays it).
+    computed and mirrored (the full evaluation to 1 ulp: numpy's vectorised exp may
+    round a sample differently by its position in a block), at a quarter of the cost,
+    its blocks on two threads (the first step of a new geometry pays it).
     """
     rows = max(1, 32768 // shape[1])
     qy, qx = shape[0] // 2 + 1, shape[1] // 2 + 1
@@ -193,16 +195,34 @@ def _build_asm(shape, dtype, dx, z, wavelength, scale, band_limit) -> np.ndarray
         keep_x &= np.abs(fx) < 1.0 / (wavelength * math.hypot(2 * z / (shape[1] * dx), 1.0))
         keep_y = np.abs(fy) < 1.0 / (wavelength * math.hypot(2 * z / (shape[0] * dx), 1.0))
     h = np.empty(shape, dtype)
-    for start in range(0, qy, rows):
+
+    def fill(start):
         sl = slice(start, min(start + rows, qy))
         s = (wavelength * fx) ** 2 + (wavelength * fy[sl, None]) ** 2
         phase = -k * z * s / (1.0 + np.sqrt(np.maximum(1.0 - s, 0.0)))
         block = factor * np.exp(1j * phase)
         block[(s >= 1.0) | ~keep_x | ~keep_y[sl, None]] = 0
         h[sl, :qx] = block
+
+    _blocks(fill, range(0, qy, rows))
     h[:qy, qx:] = h[:qy, shape[1] - qx:0:-1]   # column N - j mirrors column j
     h[qy:] = h[shape[0] - qy:0:-1]             # row N - i mirrors row i
     return h
+
+
+def _blocks(fill, starts) -> None:
+    """``fill(start)`` for every block, on two threads when there are many (numpy's
+    transcendental loops release the GIL): the first step of a new geometry builds its
+    transfer function in half the time."""
+    starts = list(starts)
+    if len(starts) < 8 or (os.cpu_count() or 1) < 2:
+        for start in starts:
+            fill(start)
+        return
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(2) as pool:
+        list(pool.map(fill, starts))
 
 
 def _fresnel_tf_factory(shape, dx, z, wavelength, scale, dtype):
