@@ -1,6 +1,11 @@
 """Every discovered validation case runs in quick mode with all checks passing, so
-no case rots silently (issue 7). Parametrized by case name: a new module in
-validation/cases is picked up without editing this file."""
+no case rots silently. Parametrized by case name: a new module in validation/cases is
+picked up without editing this file.
+
+Marked slow (about 220 s on 2 cores): CI runs exactly these cases right after the
+test command, as `lightsail validate --quick` (.ci/run), and fails on any failed check,
+so the default test run does not repeat them. Run them here with `pytest -m slow
+tests/validation/test_cases_quick.py`."""
 
 from pathlib import Path
 
@@ -10,6 +15,7 @@ from validation.cases import case_names
 from validation.runner import run_case
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", case_names())
 def test_case_passes_in_quick_mode(name, tmp_path):
     """The case's own references (analytic formulas, independent methods) are met."""
