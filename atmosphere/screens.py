@@ -662,7 +662,7 @@ def storage_rounding_error(screens, dtype="float32") -> float:
 
 # Moved to their own modules (one concept each); still importable from here.
 _MOVED = MappingProxyType({
-    "fourier_shift": "shifts", "fourier_rotate": "shifts", "Extruder": "extrusion", "extruder": "extrusion",
+    "fourier_shift": "shifts", "fourier_rotate": "shifts", "Extruder": "extrusion", "ExtrudedScreen": "extrusion", "extruder": "extrusion",
     "start_strip_model": "extrusion", "start_strip": "extrusion", "extrude": "extrusion",
     "extruded_covariance": "extrusion", "extruded_structure_function": "extrusion", "frozen_flow": "extrusion",
 })

@@ -165,8 +165,17 @@ def _angular_spectrum_tf(band_limit: bool):
     def factory(shape, dx, z, wavelength, scale, dtype):
         key = ("asm", shape, dx, z, wavelength, complex(scale), np.dtype(dtype).str, band_limit)
         h = _tf_cache.get(key, lambda: _build_asm(shape, dtype, dx, z, wavelength, scale, band_limit))
-        return lambda buf: np.multiply(buf, h, out=buf)
+        return lambda buf: _apply_half(buf, h)
     return factory
+
+
+def _apply_half(buf: np.ndarray, h: np.ndarray) -> None:
+    """buf *= H in place, H given by its rows 0..N/2 (:func:`_build_asm`): row N − i of H
+    is row i, read backwards (rows reversed, each row contiguous)."""
+    qy = h.shape[0]
+    np.multiply(buf[:qy], h, out=buf[:qy])
+    if buf.shape[0] > qy:
+        np.multiply(buf[qy:], h[buf.shape[0] - qy:0:-1], out=buf[qy:])
 
 
 def _build_asm(shape, dtype, dx, z, wavelength, scale, band_limit) -> np.ndarray:
@@ -181,7 +190,9 @@ def _build_asm(shape, dtype, dx, z, wavelength, scale, band_limit) -> np.ndarray
     negatives of the positive ones, so one quadrant (indices 0..N/2 on each axis) is
     computed and mirrored (the full evaluation to 1 ulp: numpy's vectorised exp may
     round a sample differently by its position in a block), at a quarter of the cost,
-    its blocks on two threads (the first step of a new geometry pays it).
+    its blocks on two threads (the first step of a new geometry pays it). Only rows
+    0..N/2 are kept (:func:`_apply_half` reads row N − i as row i): half the memory of
+    the cached TF and half its traffic in every step's multiply.
     """
     rows = max(1, 32768 // shape[1])
     qy, qx = shape[0] // 2 + 1, shape[1] // 2 + 1
@@ -194,7 +205,7 @@ def _build_asm(shape, dtype, dx, z, wavelength, scale, band_limit) -> np.ndarray
     if band_limit:
         keep_x &= np.abs(fx) < 1.0 / (wavelength * math.hypot(2 * z / (shape[1] * dx), 1.0))
         keep_y = np.abs(fy) < 1.0 / (wavelength * math.hypot(2 * z / (shape[0] * dx), 1.0))
-    h = np.empty(shape, dtype)
+    h = np.empty((qy, shape[1]), dtype)
 
     def fill(start):
         sl = slice(start, min(start + rows, qy))
@@ -205,8 +216,7 @@ def _build_asm(shape, dtype, dx, z, wavelength, scale, band_limit) -> np.ndarray
         h[sl, :qx] = block
 
     _blocks(fill, range(0, qy, rows))
-    h[:qy, qx:] = h[:qy, shape[1] - qx:0:-1]   # column N - j mirrors column j
-    h[qy:] = h[shape[0] - qy:0:-1]             # row N - i mirrors row i
+    h[:, qx:] = h[:, shape[1] - qx:0:-1]   # column N - j mirrors column j
     return h
 
 

@@ -7,7 +7,7 @@ import pytest
 
 from waveoptics import Field, Grid
 from waveoptics._fft import FFTWBackend, ScipyBackend
-from waveoptics.propagators import _build_asm, angular_spectrum
+from waveoptics.propagators import _apply_half, _build_asm, angular_spectrum
 
 
 @pytest.mark.parametrize("n, pad, n_out", [(32, 2, None), (30, 2, 40), (33, 3, 21), (32, 1, 16)])
@@ -23,9 +23,11 @@ def test_pruned_transfer_equals_whole_transforms(n, pad, n_out, dtype, tol, rng)
         np.testing.assert_allclose(a, b, rtol=0, atol=tol * np.abs(b).max())
 
 
-def test_transfer_function_quadrant_mirror_matches_direct_evaluation():
+def test_transfer_function_half_and_mirror_match_direct_evaluation():
     shape, dx, z, wl = (12, 9), 1e-4, 0.3, 1.064e-6
-    h = _build_asm(shape, np.complex128, dx, z, wl, 1.0, False)
+    half = _build_asm(shape, np.complex128, dx, z, wl, 1.0, False)  # rows 0..N/2; row N - i is row i
+    h = np.ones(shape, complex)
+    _apply_half(h, half)
     fy, fx = np.fft.fftfreq(shape[0], dx)[:, None], np.fft.fftfreq(shape[1], dx)[None, :]
     s = (wl * fx) ** 2 + (wl * fy) ** 2
     ref = np.exp(1j * (-2 * np.pi / wl * z * s / (1 + np.sqrt(1 - s)))) * np.exp(2j * np.pi * np.fmod(z, wl) / wl)

@@ -1,9 +1,18 @@
-"""Timing helpers shared by the benchmarks: best-of-N wall time and the FFT floor."""
+"""Timing helpers shared by the benchmarks: best-of-N wall time, interleaved ratios,
+the FFT floor, goal rows printed as they are measured.
+
+On a shared machine a ratio is only meaningful when numerator and floor are timed in
+the same process, interleaved (one call of each in turn, best of k for each), so a
+burst of load hits both: :func:`interleaved`. Every goal row records the 1-minute load
+average at the time (:func:`load`).
+"""
 
 import math
+import os
+import sys
 import time
 
-__all__ = ["best_of", "timed", "fft_pair"]
+__all__ = ["best_of", "timed", "fft_pair", "interleaved", "load", "goal_row", "report"]
 
 
 def timed(fn, repeat: int) -> tuple:
@@ -39,3 +48,48 @@ def fft_pair(n: int, dtype="complex128", threads: int | None = None):
         fwd.execute()
         bwd.execute()
     return pair
+
+
+def interleaved(fns: dict, repeat: int) -> dict:
+    """Best wall time [s] of each callable in ``fns`` over ``repeat`` rounds, one call of
+    each per round in turn, after one warm-up call each (plans, caches)."""
+    for fn in fns.values():
+        fn()
+    best = {k: math.inf for k in fns}
+    for _ in range(max(1, repeat)):
+        for k, fn in fns.items():
+            start = time.perf_counter()
+            fn()
+            best[k] = min(best[k], time.perf_counter() - start)
+    return best
+
+
+def load() -> float:
+    """The 1-minute load average (cores busy) of the machine now."""
+    try:
+        return round(os.getloadavg()[0], 2)
+    except OSError:  # pragma: no cover - not available
+        return math.nan
+
+
+def goal_row(name: str, seconds: float, value: float, goal: float, unit: str, **extra) -> dict:
+    """A row of the issue-16 table: the measured ``value`` (a ratio or a time in
+    ``unit``) beside its ``goal`` (value <= goal is met), the load, and ``extra``."""
+    return {"name": name, "seconds": seconds, "value": value, "unit": unit, "goal": goal,
+            "met": "met" if value <= goal else "missed", "load": load(), **extra}
+
+
+def report(row: dict) -> dict:
+    """Print one row as soon as it is measured (flushed) and return it."""
+    skip = ("name", "seconds", "value", "unit", "goal", "met", "load")
+    extra = ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
+                      for k, v in row.items() if k not in skip)
+    if "goal" in row:
+        text = (f"{row['name']:<64} {row['value']:9.3f} {row['unit']:<10} goal <= {row['goal']:<6g} "
+                f"{row['met']:<7} load {row['load']:.1f}" + (f"  ({extra})" if extra else ""))
+    else:
+        sec = f"{row['seconds']:9.3g} s" if "seconds" in row else " " * 11  # an information row has none
+        text = f"{row['name']:<64} {sec}  {extra}"
+    print(text, flush=True)
+    sys.stdout.flush()
+    return row

@@ -14,10 +14,14 @@ Rows, all measured in one run on this machine (best of ``repeats``):
   hexagonal-segmented aperture (100 m segments, 0.5 m gaps, 30 nm rms piston), each
   distance four planned propagations (n, n/2 for the Richardson step and the error
   estimate, n_out/2 for the sail-disk sum), its time per distance and ratio to the FFT
-  pair, and the 64-distance time extrapolated from it (not run: it would exceed the
-  one-minute benchmark budget).
+  pair, and the 64-distance time extrapolated from it;
+* full mode only (issue 16): the default launch with ``--aperture hexagonal`` at 100 m
+  segments (``lightsail.launch`` with the 2-D η table: 32 initial distances refined
+  until every midpoint passes), wall time against the goal <= 30 s, with the load.
 
-Run: ``python -m validation.benchmarks.bench_efficiency [--quick]``.
+Rows are printed as they are measured. Run:
+``python -m validation.benchmarks.bench_efficiency [--quick]`` (quick ~1 min, full
+~3 min on 2 loaded cores).
 """
 
 import sys
@@ -25,7 +29,7 @@ import time
 
 import numpy as np
 
-from validation.benchmarks._timing import best_of, fft_pair, timed
+from validation.benchmarks._timing import best_of, fft_pair, goal_row, report, timed
 
 __all__ = ["run", "main"]
 
@@ -54,6 +58,20 @@ def _hexagonal_row(fft: float, quick: bool) -> dict:
             "table_64_extrapolated_s": 64 * per, "max_eta_error": float(np.max(tab.eta_error))}
 
 
+def _hexagonal_launch_row() -> dict:
+    """The default launch with the 2-D hexagonal η table (issue 16: <= 30 s)."""
+    import lightsail
+    from lightsail.eta import NumericalOptions
+
+    evaluations = [0]
+    opts = NumericalOptions(aperture="hexagonal", aperture_options={"segment_size": 100.0})
+    start = time.perf_counter()
+    result = lightsail.launch(numerical=opts, progress=lambda done, total: evaluations.__setitem__(0, total))
+    sec = time.perf_counter() - start
+    return goal_row("default launch, --aperture hexagonal 100 m segments (2-D eta table) [s]", sec, sec, 30.0,
+                    "s", eta_evaluations=evaluations[0], beta_end=float(result.summary.get("beta_end", float("nan"))))
+
+
 def run(quick: bool = False) -> list:
     import warnings
 
@@ -63,38 +81,31 @@ def run(quick: bool = False) -> list:
 
     repeats = 1 if quick else 3
     fft = _fft_pair_seconds(repeats=repeats)
-    rows = [{"name": "fft pair 1024^2 complex128 (pyfftw)", "seconds": fft}]
+    rows = [report({"name": "fft pair 1024^2 complex128 (pyfftw)", "seconds": fft})]
+    if not quick:
+        rows.append(report(_hexagonal_launch_row()))
     for label, kw in (("uniform, focused", {}), ("gaussian w/a=0.89, focused", {"beam": "gaussian", "truncation": 0.89}),
                       ("uniform, seed §3.2 schedule", {"focus": "schedule"})):
         sec, tab = timed(lambda: efficiency_table(RANGE, n_nodes=64, max_refinements=0, **kw, **GEOM), repeats)
         per = sec / 127
-        rows.append({"name": f"64-node table, {label} (127 evaluations incl. midpoint check)", "seconds": sec,
-                     "per_distance_s": per, "ratio_to_fft_pair": per / fft, "goal_s": 1.0,
-                     "interpolation_error": tab.interpolation_error})
-    rows.append(_hexagonal_row(fft, quick))
+        rows.append(report(goal_row(f"64-node table, {label} (127 evaluations incl. midpoint check) [s]", sec,
+                                    sec, 1.0, "s", per_distance_s=per, ratio_to_fft_pair=per / fft,
+                                    interpolation_error=tab.interpolation_error)))
+    rows.append(report(_hexagonal_row(fft, quick)))
     sec, tab = timed(lambda: efficiency_table(RANGE, **GEOM), 1)
-    rows.append({"name": f"refined table to 5e-7, uniform focused ({tab.z.size} nodes)", "seconds": sec,
-                 "interpolation_error": tab.interpolation_error})
+    rows.append(report({"name": f"refined table to 5e-7, uniform focused ({tab.z.size} nodes)", "seconds": sec,
+                        "interpolation_error": tab.interpolation_error}))
     n = 20000
     start = time.perf_counter()
     for z in np.geomspace(2e8, 9e10, n).tolist():
         tab(z)
-    rows.append({"name": "EfficiencyTable.__call__ (scalar)", "seconds": (time.perf_counter() - start) / n})
+    rows.append(report({"name": "EfficiencyTable.__call__ (scalar)", "seconds": (time.perf_counter() - start) / n}))
     return rows
 
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    rows = run(quick="--quick" in argv)
-    print(f"{'benchmark':84s} {'seconds':>10s} {'per dist.':>10s} {'/FFT pair':>9s} {'goal':>6s}  note")
-    for r in rows:
-        per = f"{r['per_distance_s']:.2e}" if "per_distance_s" in r else ""
-        ratio = f"{r['ratio_to_fft_pair']:.3f}" if "ratio_to_fft_pair" in r else ""
-        goal = f"{r['goal_s']:.0f} s" if "goal_s" in r else ""
-        note = (f"64 distances ~ {r['table_64_extrapolated_s']:.0f} s (extrapolated)"
-                if "table_64_extrapolated_s" in r else
-                f"interp. err {r['interpolation_error']:.1e}" if "interpolation_error" in r else "")
-        print(f"{r['name']:84s} {r['seconds']:10.3e} {per:>10s} {ratio:>9s} {goal:>6s}  {note}")
+    run(quick="--quick" in argv)  # rows print as they are measured
     return 0
 
 

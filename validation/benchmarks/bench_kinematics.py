@@ -9,14 +9,15 @@ Rows, all measured in one run on this machine:
 * full mode only: the whole default ``lightsail launch`` (numerical η table + closed
   form, files written), goal < 60 s on 2 cores.
 
-Run: ``python -m validation.benchmarks.bench_kinematics [--quick]``.
+Rows print as they are measured. Run: ``python -m validation.benchmarks.bench_kinematics
+[--quick]`` (quick ~15 s, full ~1 min on 2 loaded cores).
 """
 
 import sys
 import tempfile
 import time
 
-from validation.benchmarks._timing import timed
+from validation.benchmarks._timing import goal_row, report, timed
 
 __all__ = ["run", "main"]
 
@@ -46,29 +47,26 @@ def run(quick: bool) -> list:
     dt = 1e-3 if quick else 1e-4
     fixed_s, fs = timed(lambda: integrate_fixed_step(s, eta, dt=dt, stop_at_vf=False), 1)
     rows = [
-        {"name": "launch 600 s, closed-form η, DOP853 (rtol 1e-11)", "seconds": adaptive_s,
-         "n_eval": tr.n_eval, "goal_s": 0.2, "beta_end": float(tr.beta[-1])},
-        {"name": "launch 600 s, constant η, DOP853", "seconds": const_s, "ratio_to_adaptive": const_s / adaptive_s},
-        {"name": f"seed fixed-step eqs. 13-15, dt = {dt:g} s ({round(600 / dt):.0e} steps), closed-form η",
-         "seconds": fixed_s, "ratio_to_adaptive": fixed_s / adaptive_s,
-         "r_error_at_600s_m": abs(float(fs.r[-1] - tr.r[-1])),
-         "beta_error_at_600s": abs(float(fs.beta[-1] - tr.beta[-1]))},
+        report(goal_row("launch 600 s, closed-form η, DOP853 (rtol 1e-11) [s]", adaptive_s, adaptive_s, 0.2, "s",
+                        n_eval=tr.n_eval, beta_end=float(tr.beta[-1]))),
+        report({"name": "launch 600 s, constant η, DOP853", "seconds": const_s,
+                "ratio_to_adaptive": const_s / adaptive_s}),
+        report({"name": f"seed fixed-step eqs. 13-15, dt = {dt:g} s ({round(600 / dt):.0e} steps), closed-form η",
+                "seconds": fixed_s, "ratio_to_adaptive": fixed_s / adaptive_s,
+                "r_error_at_600s_m": abs(float(fs.r[-1] - tr.r[-1])),
+                "beta_error_at_600s": abs(float(fs.beta[-1] - tr.beta[-1]))}),
     ]
     if not quick:
         cli_s = _default_launch_seconds()
-        rows.append({"name": "`lightsail launch` default (numerical η table + closed form, files)",
-                     "seconds": cli_s, "goal_s": 60.0, "ratio_to_adaptive": cli_s / adaptive_s})
+        rows.append(report(goal_row("`lightsail launch` default (numerical η table + closed form, files) [s]",
+                                    cli_s, cli_s, 60.0, "s", ratio_to_adaptive=cli_s / adaptive_s)))
     return rows
 
 
 def main(argv=None) -> int:
-    """Print the rows as a table."""
+    """Run the rows; each prints as it is measured."""
     argv = sys.argv[1:] if argv is None else argv
-    rows = run(quick="--quick" in argv)
-    for row in rows:
-        extra = ", ".join(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}"
-                          for k, v in row.items() if k not in ("name", "seconds"))
-        print(f"{row['seconds']:10.4f} s  {row['name']}" + (f"  ({extra})" if extra else ""))
+    run(quick="--quick" in argv)
     return 0
 
 

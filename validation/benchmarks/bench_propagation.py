@@ -1,33 +1,42 @@
-"""Benchmark: one vacuum propagation step against the FFT floor and the peers.
+"""Benchmark: one vacuum propagation step against the FFT floor, and the first step of a
+new process (issue 16 rows).
 
-For N = 1024, 2048, 4096 and complex128 / complex64 it times, in one run:
+Every ratio is measured in one process, interleaved with its floor (one call of each in
+turn, best of k: :func:`validation.benchmarks._timing.interleaved`), and printed as it is
+measured with its goal, met/missed and the load average:
 
-- the floor: a bare pyfftw forward + inverse in-place FFT pair of the same size
-  (FFTW_MEASURE, same threads);
-- ``angular_spectrum`` unpadded (goal <= 1.3× the floor) and 2× zero-padded (goal
-  <= 4.6×; a padded pair alone is 4×);
-- when installed (``pip install .[peers]``): prysm, LightPipes, POPPY and hcipy on the
-  same Gaussian field (each library's accurate angular-spectrum / Fresnel step);
-- peak memory of one step in units of one field array: the input field plus what the
-  step allocates (tracemalloc) with an empty buffer pool and the transfer function
-  built inside the step — the worst case; in steady state the TF is cached (one
-  array kept) and the output buffer is recycled.
+- unpadded ``angular_spectrum`` at N = 1024 and 2048 (quick: 256, 512), complex128 and
+  complex64, against a bare pyfftw forward + inverse in-place FFT pair of the same size
+  and dtype (FFTW_MEASURE, same threads): goal <= 1.10x;
+- 2x zero-padded step at N = 2048 (quick: 512) against the padded (2N) FFT pair, its real
+  floor: goal <= 1.15x;
+- the first step in a second process with the wisdom persisted, N = 2048 (quick: 512),
+  against a warm step in that same process: goal <= 2x;
+- full mode only: the first step ever (empty wisdom cache) at N = 1024, which must say
+  in one stderr line that planning takes seconds;
+- information rows: the peak memory of one step in field arrays, and the peers
+  (prysm, LightPipes, POPPY, hcipy) when installed (``pip install .[peers]``).
 
-A padded pair is 4× the unpadded one only while both fit in cache: on this machine a
-4096² complex128 pair costs ~10× a 2048² pair, so the padded step is also reported
-against the padded (2N) FFT pair, its real floor.
-
-Run: ``python -m validation.benchmarks.bench_propagation [--quick]``.
+Run: ``python -m validation.benchmarks.bench_propagation [--quick]`` (quick ~1 min,
+full ~5 min on 2 loaded cores).
 """
 
 import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
 import tracemalloc
+from pathlib import Path
 
 import numpy as np
 
-from validation.benchmarks._timing import best_of as _best_of, fft_pair as _fft_pair
+from validation.benchmarks._timing import best_of, fft_pair, goal_row, interleaved, report
 
 __all__ = ["run", "main"]
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _field(n: int, dtype):
@@ -40,8 +49,7 @@ def _field(n: int, dtype):
 def _peak_memory_arrays(field, n: int, dtype) -> float:
     """Peak memory of one step in field arrays, counted the worst way: an empty buffer
     pool (so the output is a new allocation), the transfer function built during the
-    step (cache cleared), plus the input field that must exist. (FFTW's one-off
-    planning on scratch arrays, before wisdom exists, is not counted.)"""
+    step (cache cleared), plus the input field that must exist."""
     from waveoptics._fft import FFTWBackend
     from waveoptics.propagators import angular_spectrum, clear_cache
 
@@ -59,7 +67,7 @@ def _peak_memory_arrays(field, n: int, dtype) -> float:
 
 
 def _peer_steps(n: int, field, z: float) -> dict:
-    """Each installed peer's accurate step on the same field (None where absent)."""
+    """Each installed peer's accurate step on the same field (absent peers left out)."""
     steps = {}
     data, dx, wl = np.asarray(field.data), field.grid.dx, field.wavelength
     try:
@@ -78,19 +86,6 @@ def _peer_steps(n: int, field, z: float) -> dict:
     except Exception:  # noqa: BLE001
         pass
     try:
-        import astropy.units as u
-        import poppy
-
-        wf = poppy.FresnelWavefront(beam_radius=n * dx / 4 * u.m, wavelength=wl, npix=n, oversample=1)
-        wf.wavefront = data.astype(complex)
-
-        def poppy_step():
-            w = wf.copy()
-            w.propagate_fresnel(z * u.m)
-        steps["POPPY Fresnel"] = poppy_step
-    except Exception:  # noqa: BLE001
-        pass
-    try:
         import hcipy
 
         grid = hcipy.make_uniform_grid([n, n], [n * dx, n * dx])
@@ -102,51 +97,116 @@ def _peer_steps(n: int, field, z: float) -> dict:
     return steps
 
 
-def run(quick: bool = False) -> list:
-    """Time the step variants; returns rows with seconds and ratios to the FFT pair."""
-    from waveoptics._fft import FFTWBackend
+def _step_rows(backend, sizes, repeat: int) -> list:
     from waveoptics.propagators import angular_spectrum
 
-    backend = FFTWBackend()
-    rows, repeat = [], 2 if quick else 5
-    sizes = (256, 512) if quick else (1024, 2048, 4096)
+    rows = []
     for n in sizes:
         for dtype in (np.complex128, np.complex64):
-            name = np.dtype(dtype).name
-            floor = _best_of(_fft_pair(n, dtype, backend.threads), repeat)
-            floor2 = _best_of(_fft_pair(2 * n, dtype, backend.threads), max(1, repeat // 2))
             f = _field(n, dtype)
-            step = _best_of(lambda: angular_spectrum(f, 1.0, backend=backend), repeat)
-            padded = _best_of(lambda: angular_spectrum(f, 1.0, pad=2, backend=backend), max(1, repeat // 2))
-            mem = _peak_memory_arrays(f, n, dtype)
-            rows.append({"name": f"angular spectrum N={n} {name}", "seconds": step, "fft_pair_seconds": floor,
-                         "ratio_to_fft_pair": step / floor, "goal_ratio": 1.3, "peak_memory_arrays": mem})
-            rows.append({"name": f"angular spectrum 2x padded N={n} {name}", "seconds": padded,
-                         "fft_pair_seconds": floor, "ratio_to_fft_pair": padded / floor, "goal_ratio": 4.6,
-                         "padded_fft_pair_ratio": floor2 / floor, "ratio_to_padded_fft_pair": padded / floor2})
+            best = interleaved({"pair": fft_pair(n, dtype, backend.threads),
+                                "step": lambda: angular_spectrum(f, 1.0, backend=backend)}, repeat)
+            rows.append(report(goal_row(f"unpadded TF step N={n} {np.dtype(dtype).name} / FFT pair", best["step"],
+                                        best["step"] / best["pair"], 1.10, "x pair",
+                                        fft_pair_seconds=best["pair"])))
             if dtype is np.complex128:
                 for peer, fn in _peer_steps(n, f, 1.0).items():
-                    t = _best_of(fn, max(1, repeat // 2))
-                    rows.append({"name": f"{peer} N={n} {name}", "seconds": t, "fft_pair_seconds": floor,
-                                 "ratio_to_fft_pair": t / floor, "ours_speedup": t / step})
+                    t = best_of(fn, 2)
+                    rows.append(report({"name": f"{peer} N={n} complex128", "seconds": t,
+                                        "ratio_to_fft_pair": t / best["pair"], "ours_speedup": t / best["step"]}))
+    return rows
+
+
+def _padded_rows(backend, n: int, repeat: int) -> list:
+    from waveoptics.propagators import angular_spectrum
+
+    rows = []
+    for dtype in (np.complex128, np.complex64):
+        f = _field(n, dtype)
+        best = interleaved({"pair2": fft_pair(2 * n, dtype, backend.threads),
+                            "padded": lambda: angular_spectrum(f, 1.0, pad=2, backend=backend)}, repeat)
+        rows.append(report(goal_row(f"2x padded step N={n} {np.dtype(dtype).name} / 2N FFT pair", best["padded"],
+                                    best["padded"] / best["pair2"], 1.15, "x 2N pair",
+                                    padded_fft_pair_seconds=best["pair2"])))
+    return rows
+
+
+_SECOND_PROCESS = """
+import json, sys, time, warnings
+t0 = time.perf_counter()
+import numpy as np
+from waveoptics import Field, Grid
+from waveoptics.propagators import angular_spectrum
+n = int(sys.argv[1])
+g = Grid(n, 1e-4)
+f = Field(np.exp(-g.r2() / (n * 1e-4 / 8) ** 2).astype("complex128"), g, 1.064e-6)
+t1 = time.perf_counter()
+angular_spectrum(f, 1.0)
+first = time.perf_counter() - t1
+warm = []
+for _ in range(int(sys.argv[2])):
+    t = time.perf_counter()
+    angular_spectrum(f, 1.0)
+    warm.append(time.perf_counter() - t)
+print(json.dumps({"import": t1 - t0, "first": first, "warm": min(warm)}))
+"""
+
+
+def _subprocess(n: int, repeat: int, cache=None) -> tuple:
+    env = dict(os.environ)
+    if cache is not None:
+        env["LIGHTSAIL_CACHE_DIR"] = str(cache)
+    out = subprocess.run([sys.executable, "-c", _SECOND_PROCESS, str(n), str(repeat)], capture_output=True,
+                         text=True, cwd=ROOT, env=env, timeout=600)
+    if out.returncode:
+        raise RuntimeError(out.stderr[-500:])
+    return json.loads(out.stdout.strip().splitlines()[-1]), out.stderr
+
+
+def _first_step_rows(backend, n: int, quick: bool) -> list:
+    """The first step of a fresh process once this one has planned (and saved) size n."""
+    from waveoptics.propagators import angular_spectrum
+
+    angular_spectrum(_field(n, np.complex128), 1.0, backend=backend)  # wisdom for n exists on disk
+    res, _ = _subprocess(n, 3)
+    rows = [report(goal_row(f"first step N={n} in a second process (wisdom persisted) / warm step", res["first"],
+                            res["first"] / res["warm"], 2.0, "x warm", warm_seconds=res["warm"],
+                            import_seconds=res["import"]))]
+    if not quick:
+        with tempfile.TemporaryDirectory() as tmp:
+            res, err = _subprocess(1024, 1, cache=tmp)
+        lines = sum("PlanningNotice" in line for line in err.splitlines())
+        row = goal_row("first step ever N=1024 (empty wisdom cache): notice lines on stderr", res["first"],
+                       float(lines), 1.0, "lines", first_ever_seconds=res["first"])
+        row["met"] = "met" if lines == 1 else "missed"
+        rows.append(report(row))
+    return rows
+
+
+def run(quick: bool = False) -> list:
+    """Rows with goals (issue 16) and information rows (memory, peers)."""
+    from waveoptics._fft import FFTWBackend
+
+    backend = FFTWBackend()
+    repeat = 5 if quick else 9
+    rows = _step_rows(backend, (256, 512) if quick else (1024, 2048), repeat)
+    rows += _padded_rows(backend, 512 if quick else 2048, 3 if quick else 5)
+    rows += _first_step_rows(backend, 512 if quick else 2048, quick)
+    for n in ((512,) if quick else (1024, 2048)):
+        f = _field(n, np.complex128)
+        rows.append(report({"name": f"peak memory of one step N={n} complex128 [field arrays]",
+                            "peak_memory_arrays": _peak_memory_arrays(f, n, np.complex128)}))
     return rows
 
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--quick", action="store_true", help="smaller sizes, fewer repeats")
     args = parser.parse_args(argv)
     from waveoptics._fft import describe
 
-    print(f"backend: {describe()}")
-    print(f"{'case':<48}{'seconds':>10}{'× FFT pair':>12}{'goal':>7}{'mem [arrays]':>14}{'peer/ours':>11}"
-          f"{'2N pair/N pair':>16}{'× 2N pair':>11}")
-    nan = float("nan")
-    for r in run(args.quick):
-        print(f"{r['name']:<48}{r['seconds']:>10.4f}{r['ratio_to_fft_pair']:>12.2f}"
-              f"{r.get('goal_ratio', nan):>7.2f}{r.get('peak_memory_arrays', nan):>14.2f}"
-              f"{r.get('ours_speedup', nan):>11.2f}{r.get('padded_fft_pair_ratio', nan):>16.2f}"
-              f"{r.get('ratio_to_padded_fft_pair', nan):>11.2f}")
+    print(f"backend: {describe()}", flush=True)
+    run(args.quick)
 
 
 if __name__ == "__main__":
