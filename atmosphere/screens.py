@@ -418,7 +418,7 @@ def _draw_coefficients(buf: np.ndarray, amp: np.ndarray, rng) -> None:
         np.multiply(draws.view(np.complex64), amp[lo:hi], out=buf[lo:hi])
 
     workers = min(_DRAW_CHUNKS, os.cpu_count() or 1)
-    if workers == 1:
+    if workers == 1 or n < 1024:  # below ~1024² a thread pool costs more than it saves
         for i in range(_DRAW_CHUNKS):
             fill(i)
         return
