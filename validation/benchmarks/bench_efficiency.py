@@ -20,8 +20,8 @@ Rows, all measured in one run on this machine (best of ``repeats``):
   until every midpoint passes), wall time against the goal <= 30 s, with the load.
 
 Rows are printed as they are measured. Run:
-``python -m validation.benchmarks.bench_efficiency [--quick]`` (quick ~1 min, full
-~3 min on 2 loaded cores).
+``python -m validation.benchmarks.bench_efficiency [--quick]`` (quick ~7 s, full
+~31 s at load ~1).
 """
 
 import sys

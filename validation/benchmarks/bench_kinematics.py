@@ -10,7 +10,7 @@ Rows, all measured in one run on this machine:
   form, files written), goal < 60 s on 2 cores.
 
 Rows print as they are measured. Run: ``python -m validation.benchmarks.bench_kinematics
-[--quick]`` (quick ~15 s, full ~1 min on 2 loaded cores).
+[--quick]`` (quick ~3 s, full ~10 s at load ~1).
 """
 
 import sys

@@ -17,8 +17,8 @@ measured with its goal, met/missed and the load average:
 - information rows: the peak memory of one step in field arrays, and the peers
   (prysm, LightPipes, POPPY, hcipy) when installed (``pip install .[peers]``).
 
-Run: ``python -m validation.benchmarks.bench_propagation [--quick]`` (quick ~1 min,
-full ~5 min on 2 loaded cores).
+Run: ``python -m validation.benchmarks.bench_propagation [--quick]`` (quick ~2 s,
+full ~20 s at load ~1; a first full run also plans the 4096² transforms: ~2 min).
 """
 
 import argparse

@@ -10,7 +10,7 @@ forward + inverse FFT pair of the same size (complex128, 512², FFTW_MEASURE,
 * the 1-D radial-integral stiffness (the reference), for scale.
 
 Rows print as they are measured. Run: ``python -m validation.benchmarks.bench_sail [--quick]``
-(quick ~10 s, full ~30 s on 2 loaded cores).
+(quick ~4 s, full ~6 s at load ~1).
 """
 
 import math

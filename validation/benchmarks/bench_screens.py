@@ -17,8 +17,8 @@ printed as they are measured with the goal, met/missed and the load average:
   128), mean D(N/2) / von Kármán theory ± SE over 200 (quick: 50) screens per method;
   aotools and hcipy at the same N when installed.
 
-Run: ``python -m validation.benchmarks.bench_screens [--quick]`` (quick ~1 min, full
-~3 min on 2 loaded cores).
+Run: ``python -m validation.benchmarks.bench_screens [--quick]`` (quick ~10 s, full
+~22 s at load ~1).
 """
 
 import argparse

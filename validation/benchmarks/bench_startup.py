@@ -12,7 +12,7 @@ the goal, met/missed and the load average:
   matplotlib.figure), so a missed goal names what bounds it.
 
 Run: ``python -m validation.benchmarks.bench_startup [--quick]`` (quick: best of 2,
-~30 s; full: best of 5, ~1 min on 2 loaded cores).
+~10 s; full: best of 5, ~31 s at load ~1).
 """
 
 import argparse
