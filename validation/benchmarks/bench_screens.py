@@ -106,7 +106,8 @@ def _extrusion_rows(width: int, rows_per_size: int) -> list:
     out = []
     for size in (1, 16, 256):
         calls = max(1, rows_per_size // size)
-        matvec = interleaved({"floor": lambda: ext.A @ z}, 50)["floor"]
+        with extrusion._one_blas_thread():  # the floor under the same BLAS setting as the rows
+            matvec = interleaved({"floor": lambda: ext.A @ z}, 50)["floor"]
         start = time.perf_counter()
         for _ in range(calls):
             stream.rows(size)
