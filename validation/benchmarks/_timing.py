@@ -12,7 +12,7 @@ import os
 import sys
 import time
 
-__all__ = ["best_of", "timed", "fft_pair", "interleaved", "load", "goal_row", "report"]
+__all__ = ["best_of", "timed", "fft_pair", "interleaved", "load", "goal_row", "report", "run_main"]
 
 
 def timed(fn, repeat: int) -> tuple:
@@ -93,3 +93,13 @@ def report(row: dict) -> dict:
     print(text, flush=True)
     sys.stdout.flush()
     return row
+
+
+def run_main(run, argv=None) -> int:
+    """Command-line entry of a benchmark module: ``run(quick=...)`` with ``--quick`` taken
+    from ``argv`` (default: ``sys.argv[1:]``); its rows print as they are measured."""
+    import sys
+
+    argv = sys.argv[1:] if argv is None else argv
+    run(quick="--quick" in argv)
+    return 0

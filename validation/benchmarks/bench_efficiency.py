@@ -24,12 +24,11 @@ Rows are printed as they are measured. Run:
 ~31 s at load ~1).
 """
 
-import sys
 import time
 
 import numpy as np
 
-from validation.benchmarks._timing import best_of, fft_pair, goal_row, report, timed
+from validation.benchmarks._timing import best_of, fft_pair, goal_row, report, run_main, timed
 
 __all__ = ["run", "main"]
 
@@ -104,9 +103,8 @@ def run(quick: bool = False) -> list:
 
 
 def main(argv=None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    run(quick="--quick" in argv)  # rows print as they are measured
-    return 0
+    """Run the rows; each prints as it is measured."""
+    return run_main(run, argv)
 
 
 if __name__ == "__main__":

@@ -17,7 +17,7 @@ import sys
 import tempfile
 import time
 
-from validation.benchmarks._timing import goal_row, report, timed
+from validation.benchmarks._timing import goal_row, report, run_main, timed
 
 __all__ = ["run", "main"]
 
@@ -65,9 +65,7 @@ def run(quick: bool) -> list:
 
 def main(argv=None) -> int:
     """Run the rows; each prints as it is measured."""
-    argv = sys.argv[1:] if argv is None else argv
-    run(quick="--quick" in argv)
-    return 0
+    return run_main(run, argv)
 
 
 if __name__ == "__main__":

@@ -16,7 +16,7 @@ Rows print as they are measured. Run: ``python -m validation.benchmarks.bench_sa
 import math
 import sys
 
-from validation.benchmarks._timing import best_of, fft_pair, report
+from validation.benchmarks._timing import best_of, fft_pair, report, run_main
 
 __all__ = ["run", "main"]
 
@@ -51,9 +51,7 @@ def run(quick: bool) -> list:
 
 def main(argv=None) -> int:
     """Run the rows; each prints as it is measured."""
-    argv = sys.argv[1:] if argv is None else argv
-    run(quick="--quick" in argv)
-    return 0
+    return run_main(run, argv)
 
 
 if __name__ == "__main__":
