@@ -130,7 +130,7 @@ def _plans_2d(setup: _Setup, z: float, n: int, n_out: int, complete: bool = True
     if n < _N_MIN_2D:
         raise _too_coarse(setup, z, n, n_out)
     plans = []
-    for m, k in ((n, n_out), (n // 2, n_out), (n, n_out // 2)):
+    for m, k in _samplings(n, n_out):
         grid = _grid_2d(setup, m)
         try:
             plans.append(_sail_plan(setup, grid, z, k))
@@ -141,6 +141,11 @@ def _plans_2d(setup: _Setup, z: float, n: int, n_out: int, complete: bool = True
                 need = _completed_need(setup, z, need)
             raise _restated(e, setup, z, n, n_out, what, need) from e
     return tuple(plans)
+
+
+def _samplings(n: int, n_out: int) -> tuple:
+    """(source side, window samples) of the three propagations of one 2-D eta."""
+    return (n, n_out), (n // 2, n_out), (n, n_out // 2)
 
 
 def _with_sizes(setup: _Setup, sizes: dict) -> _Setup:
@@ -202,13 +207,9 @@ def plan_transfer_efficiency_2d(z, *, wavelength, sail_diameter, aperture_diamet
 def _memory_2d(setup: _Setup, z: float, need: dict) -> int:
     """Largest peak memory [bytes] of the three plans with the sizes in ``need`` (plans
     that are refused for another reason count 0; no restating, no recursion)."""
-    from dataclasses import replace
-
-    two_d = {**dict(setup.two_d), **need, "memory_budget": 2**62}
-    trial = replace(setup, two_d=tuple(sorted(two_d.items())))
-    n, n_out = _sizes_2d(trial)
+    trial = _with_sizes(setup, {**need, "memory_budget": 2**62})
     memory = 0
-    for m, k in ((n, n_out), (n // 2, n_out), (n, n_out // 2)):
+    for m, k in _samplings(*_sizes_2d(trial)):
         try:
             memory = max(memory, _sail_plan(trial, _grid_2d(trial, m), z, k).memory_bytes)
         except SamplingError:

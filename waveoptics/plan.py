@@ -714,7 +714,7 @@ def source_bandwidth(field: Field, tolerance: float = 1e-12) -> float:
     return math.inf if f_band > 0.375 / field.grid.dx else float(f_band + 1.0 / (n * field.grid.dx))
 
 
-_measured_bandwidth = source_bandwidth
+_measured_bandwidth = source_bandwidth  # plan_for_field's keyword of the same name shadows the function
 
 
 # ---------------------------------------------------------------------------- execute
