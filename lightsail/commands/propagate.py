@@ -90,6 +90,15 @@ def _transmission(args, grid):
                                          obscuration=args.obscuration)  # from_aperture checks the segments
 
 
+def _require_resolved(grid, args, aperture) -> None:
+    """The aperture (and its segments) must be resolved by the grid (waveoptics.apertures)."""
+    from waveoptics.apertures import require_resolved
+
+    require_resolved(grid, args.aperture_diameter, "--aperture-diameter", f"{args.aperture} aperture")
+    if getattr(aperture, "segment_size", None) is not None:
+        require_resolved(grid, aperture.segment_size, "--segment-size", "hexagonal segment")
+
+
 def build_source(args):
     """The source Field described by the arguments."""
     from waveoptics import Grid
@@ -108,9 +117,8 @@ def build_source(args):
         amp = sources.gaussian(grid, args.wavelength, w0=args.w0, power=args.power)
         if t is None:
             return amp.replace(curvature=c)
-        trans = getattr(t, "transmission", t)
-        sources.from_aperture(grid, args.wavelength, t)  # refuses an aperture (or segments) the grid does not resolve
-        return amp.replace(data=amp.data * trans, curvature=c)
+        _require_resolved(grid, args, t)
+        return amp.replace(data=amp.data * getattr(t, "transmission", t), curvature=c)
     if t is None:
         raise InputError("--source flat-top needs an --aperture with --aperture-diameter")
     return sources.from_aperture(grid, args.wavelength, t, power=args.power).replace(curvature=c)
