@@ -236,7 +236,12 @@ class ExtrudedScreen:
     ``history`` rows move to its start (one copy per ``batch`` rows). Noise is drawn
     ``batch`` rows ahead, in the order :func:`extrude` draws it, so the rows equal
     ``extrude(ext, strip, rng, rows=k)``'s (to rounding of the matrix products) for
-    the same generator, however they are requested.
+    the same generator, however they are requested. The stencil pixels of a row are
+    one ``take`` of precomputed flat offsets (5 µs at W = 512, against 16 µs for the
+    two-index gather), so a row costs its matrix-vector product A Z (~9 MB of A at
+    W = 512, memory-bound) plus ~50 µs. (A single-precision A would halve the traffic but
+    is not used: Z holds the ribbon's wandering piston, ~100 rad after 2,000 rows, and A's
+    large cancelling coefficients turn its rounding into errors of ~4e-4 of that.)
 
     Parameters
     ----------
@@ -255,6 +260,8 @@ class ExtrudedScreen:
         self.ext, self.rng, self.batch = ext, rng, int(batch)
         self._buf = np.empty((1, ext.history + self.batch, ext.width))
         self._buf[0, :ext.history] = s[-ext.history:]
+        self._flat = self._buf.reshape(-1)
+        self._offsets = ext.width * -ext.stencil[:, 0].astype(np.intp) + ext.stencil[:, 1]
         self._filled = ext.history
         self._noise, self._used = np.empty((0, 1, ext.width)), 0
         from threadpoolctl import ThreadpoolController
@@ -262,20 +269,19 @@ class ExtrudedScreen:
 
     def rows(self, count: int = 1) -> np.ndarray:
         """The next ``count`` rows [rad], shape (count, width), oldest first."""
-        h, out = self.ext.history, np.empty((int(count), self.ext.width))
-        for i in range(int(count)):
-            if self._filled == self._buf.shape[1]:
-                self._buf[0, :h] = self._buf[0, -h:]
-                self._filled = h
-            if self._used == len(self._noise):
-                self._noise, self._used = _noise(self.ext, self.rng, self.batch, 1), 0
-            if i == 0:
-                self._blas.__enter__()
-            _next_row(self.ext, self._buf, self._filled, self._noise[self._used])
-            out[i] = self._buf[0, self._filled]
-            self._filled += 1
-            self._used += 1
-        self._blas.__exit__()
+        h, w, out = self.ext.history, self.ext.width, np.empty((int(count), self.ext.width))
+        with self._blas:
+            for i in range(int(count)):
+                if self._filled == self._buf.shape[1]:
+                    self._buf[0, :h] = self._buf[0, -h:]
+                    self._filled = h
+                if self._used == len(self._noise):
+                    self._noise, self._used = _noise(self.ext, self.rng, self.batch, 1), 0
+                z = self._flat.take(self._offsets + self._filled * w)
+                np.add(self.ext.A @ z, self._noise[self._used, 0], out=out[i])
+                self._buf[0, self._filled] = out[i]
+                self._filled += 1
+                self._used += 1
         return out
 
     def strip(self) -> np.ndarray:
