@@ -41,12 +41,19 @@ _PANELS = (("a", "acceleration a [m/s²]", 1.0), ("v", "velocity v [10⁶ m/s]",
            ("F_s", "force on sail F_s [N]", 1.0), ("beta", "β = v/c", 1.0))
 
 
+PNG_COMPRESS_LEVEL = 1
+"""zlib level of every PNG written (0-9): level 1 writes the launch figure in 0.23 s
+against 0.31 s at PIL's default 6, for a file 9 % larger (214 -> 233 kB)."""
+
+
 def save_figure(fig, path, dpi: int = DPI) -> Path:
-    """Save a matplotlib Figure atomically to ``path`` (PNG by suffix)."""
+    """Save a matplotlib Figure atomically to ``path`` (PNG by suffix, at
+    :data:`PNG_COMPRESS_LEVEL`)."""
     from lightsail.output import atomic_path
 
+    png = Path(path).suffix.lower() == ".png"
     with atomic_path(path) as p:
-        fig.savefig(p, dpi=dpi)
+        fig.savefig(p, dpi=dpi, **({"format": "png", "pil_kwargs": {"compress_level": PNG_COMPRESS_LEVEL}} if png else {}))
     return Path(path)
 
 
@@ -80,57 +87,198 @@ def _launch_panels(series: list, labels: list, t_sw, title: str):
     """The launch panels from plain arrays: ``series[i][col]`` of run ``labels[i]``
     (:data:`_SERIES`), the α-switch time ``t_sw`` [s] or None (shared by
     :func:`launch_figure` and the :class:`LaunchFigureWorker` process)."""
+    fig, axes = _launch_axes()
+    _launch_curves(fig, axes, series, labels, t_sw, title)
+    return fig
+
+
+def _launch_axes():
+    """The figure and its six axes with what does not depend on the data (labels,
+    grids): the worker builds them while the launch still runs."""
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(11, 7.5))
     axes = fig.subplots(2, 3, sharex=True, gridspec_kw=dict(_LAUNCH_LAYOUT)).ravel()
+    for ax, (_, label, _) in zip(axes, _PANELS):
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    for ax in axes[3:]:
+        ax.set_xlabel("time t [s]")
+    return fig, axes
+
+
+def _launch_curves(fig, axes, series: list, labels: list, t_sw, title: str) -> None:
+    """The runs' curves, the α-switch line, the legend and the title on :func:`_launch_axes`."""
     styles = ("-", "--", ":", "-.")
     for i, (cols, name) in enumerate(zip(series, labels)):
         for ax, (col, label, scale) in zip(axes, _PANELS):
             ax.plot(cols["t"], cols[col] * scale, styles[i % 4], lw=1.6, label=name, color=eta_colour(name))
-    for ax, (_, label, _) in zip(axes, _PANELS):
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
-        if t_sw is not None:
+    if t_sw is not None:
+        for ax in axes:
             ax.axvline(t_sw, color="0.5", lw=0.8, ls=":")
-    for ax in axes[3:]:
-        ax.set_xlabel("time t [s]")
     axes[0].legend(fontsize=8, title="η source" + (" (dotted line: α switch)" if t_sw else ""), title_fontsize=8)
     fig.suptitle(title)
-    return fig
+
+
+def _draw_from(stream) -> None:
+    """The worker's job: import matplotlib and build the axes, then read the launch's
+    arrays from the binary ``stream`` (a JSON head line, then an ``.npz``; nothing: no
+    figure wanted) and save the figure atomically to the head's path."""
+    import io
+    import json
+
+    import matplotlib.backends.backend_agg  # noqa: F401 - the slow imports, while the parent computes
+
+    fig, axes = _launch_axes()
+    head = stream.readline()
+    if not head:
+        return
+    spec = json.loads(head)
+    data = np.load(io.BytesIO(stream.read()))
+    series = [{c: data[f"{i}:{c}"] for c in spec["columns"]} for i in range(len(spec["labels"]))]
+    _launch_curves(fig, axes, series, spec["labels"], spec["t_sw"], spec["title"])
+    save_figure(fig, spec["path"])
 
 
 _WORKER = """
-import io, json, sys
-import numpy as np
-import matplotlib.figure, matplotlib.backends.backend_agg  # the slow imports, while the parent computes
-from lightsail.figures import _launch_panels, save_figure
-head = sys.stdin.buffer.readline()
-if not head:
-    raise SystemExit(0)   # closed without a figure to draw
-spec = json.loads(head)
-data = np.load(io.BytesIO(sys.stdin.buffer.read()))
-series = [{c: data[f"{i}:{c}"] for c in spec["columns"]} for i in range(len(spec["labels"]))]
-save_figure(_launch_panels(series, spec["labels"], spec["t_sw"], spec["title"]), spec["path"])
-import os; os._exit(0)   # saved (atomically): skip the interpreter's teardown, which the parent would wait for
+import os, sys
+from lightsail.figures import _draw_from
+_draw_from(sys.stdin.buffer)
+os._exit(0)   # saved (atomically): skip the interpreter's teardown, which the parent would wait for
 """
 
 
-class LaunchFigureWorker:
-    """A second Python process that imports matplotlib now, while the caller builds and
-    integrates the launch, then draws and saves the launch figure sent to it
-    (:meth:`draw`): on two cores the ~0.5 s matplotlib import leaves the critical path
-    of ``lightsail launch`` (issue 16). Use as a context manager; :meth:`close` (or
-    leaving the ``with``) ends the process whatever state it is in. A worker that fails
-    to draw makes :meth:`draw` return False (the caller then draws in-process)."""
-
-    __slots__ = ("_proc",)
+class _Forked:
+    """A forked child drawing the figure (:func:`_draw_from` on a pipe), with the part of
+    the ``subprocess.Popen`` interface :class:`LaunchFigureWorker` uses. The pipe's
+    write end is closed once, by the thread writing to it (so a partial write can never
+    go on into a reused descriptor), or by :meth:`kill` when nothing was sent."""
 
     def __init__(self):
+        import os
+        import threading
+
+        read, write = os.pipe()
+        self.pid = os.fork()
+        if self.pid == 0:  # the child: never returns
+            _child(read, write)
+        os.close(read)
+        self._write, self._lock, self._sending, self.returncode = write, threading.Lock(), False, None
+
+    def send(self, data: bytes) -> None:
+        """Write ``data`` and end the child's input (BrokenPipeError once it is closed)."""
+        import os
+
+        with self._lock:
+            fd, self._sending = self._write, self._write is not None
+        if fd is None:
+            raise BrokenPipeError("the figure worker was closed")
+        try:
+            view = memoryview(data)
+            while view:
+                view = view[os.write(fd, view):]
+        finally:
+            self._close_input()
+
+    def _close_input(self) -> None:
+        import os
+
+        with self._lock:
+            fd, self._write = self._write, None
+        if fd is not None:
+            os.close(fd)
+
+    def poll(self):
+        import os
+
+        if self.returncode is None:
+            pid, status = os.waitpid(self.pid, os.WNOHANG)
+            if pid:
+                self.returncode = os.waitstatus_to_exitcode(status)
+        return self.returncode
+
+    def wait(self, timeout: float | None = None):
+        import time
+
+        end = None if timeout is None else time.monotonic() + timeout
+        delay = 0.001
+        while self.poll() is None:
+            if end is not None and time.monotonic() > end:
+                raise TimeoutError(f"figure worker {self.pid} still drawing after {timeout} s")
+            time.sleep(delay)
+            delay = min(2 * delay, 0.02)
+        return self.returncode
+
+    def kill(self) -> None:
+        """SIGKILL the child (a blocked write then fails at once: the writer closes the
+        pipe), and close the pipe when nothing is being sent."""
+        import os
+        import signal
+
+        if self.poll() is None:
+            os.kill(self.pid, signal.SIGKILL)
+        with self._lock:
+            fd = None if self._sending else self._write
+            if fd is not None:
+                self._write = None
+        if fd is not None:
+            os.close(fd)
+
+
+def _child(read: int, write: int):
+    """Body of the forked worker: default signal actions, output to /dev/null, draw, and
+    ``os._exit`` (no atexit handlers or buffers of the parent run twice)."""
+    import os
+    import signal
+
+    code = 1
+    try:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_DFL)
+        os.close(write)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
+        with os.fdopen(read, "rb") as stream:
+            _draw_from(stream)
+        code = 0
+    finally:
+        os._exit(code)
+
+
+def _can_fork() -> bool:
+    """Fork the worker (no second interpreter start, numpy already imported) only on
+    Linux and from a process with one thread: a fork copies locks other threads hold."""
+    import os
+    import sys
+    import threading
+
+    return hasattr(os, "fork") and sys.platform.startswith("linux") and threading.active_count() == 1
+
+
+class LaunchFigureWorker:
+    """A second process that imports matplotlib and builds the axes now, while the
+    caller builds and integrates the launch, then draws and saves the launch figure
+    sent to it (:meth:`draw`): on two cores the ~0.5 s matplotlib import leaves the
+    critical path of ``lightsail launch`` (issue 16). On Linux, from a single-threaded
+    process, it is a fork of the caller (~0.15 s of CPU less than a new interpreter
+    that imports numpy again); elsewhere a new ``python`` process (``fork=False``
+    forces that). Use as a context manager; :meth:`close` (or leaving the ``with``)
+    ends the process whatever state it is in. A worker that fails to draw makes
+    :meth:`draw` return False (the caller then draws in-process)."""
+
+    __slots__ = ("_proc", "_sender", "_path", "_failed")
+
+    def __init__(self, fork: bool | None = None):
         import os
         import subprocess
         import sys
 
+        self._sender = self._path = None
+        self._failed = False
+        if _can_fork() if fork is None else fork:
+            self._proc = _Forked()
+            return
         root = str(Path(__file__).resolve().parents[1])
         env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [root, os.environ.get("PYTHONPATH")])))
         self._proc = subprocess.Popen([sys.executable, "-c", _WORKER], stdin=subprocess.PIPE,
@@ -139,9 +287,15 @@ class LaunchFigureWorker:
     def draw(self, runs, title, path) -> bool:
         """Send ``runs`` (LaunchRun s) to the worker, which saves their panels to ``path``
         atomically; True when it did (within 120 s)."""
+        self.send(runs, title, path)
+        return self.wait()
+
+    def send(self, runs, title, path) -> None:
+        """Start sending ``runs`` to the worker (a thread writes them) and return at once:
+        the caller writes its other files while the figure is drawn; :meth:`wait` ends it."""
         import io
         import json
-        import subprocess
+        import threading
 
         from lightsail.launch import alpha_switch_crossing
 
@@ -152,19 +306,44 @@ class LaunchFigureWorker:
         np.savez(buf, **arrays)
         head = {"labels": [r.label for r in runs], "columns": list(_SERIES), "path": str(path), "title": fig_title,
                 "t_sw": alpha_switch_crossing(runs[0])[1]}
+        data = json.dumps(head).encode() + b"\n" + buf.getvalue()
+        self._path, self._failed = Path(path), False
+        self._sender = threading.Thread(target=self._write, args=(data,), daemon=True)
+        self._sender.start()
+
+    def _write(self, data: bytes) -> None:
         try:
-            self._proc.communicate(json.dumps(head).encode() + b"\n" + buf.getvalue(), timeout=120)
-        except (OSError, ValueError, subprocess.TimeoutExpired):
+            if isinstance(self._proc, _Forked):
+                self._proc.send(data)
+            else:
+                self._proc.stdin.write(data)
+                self._proc.stdin.close()
+        except (OSError, ValueError):
+            self._failed = True
+
+    def wait(self, timeout: float = 120.0) -> bool:
+        """Wait for the figure sent by :meth:`send`; True when the worker saved it (within
+        ``timeout`` s), else the worker is ended and False (the caller draws in-process)."""
+        import subprocess
+
+        if self._sender is None:
+            return False
+        self._sender.join(timeout)
+        try:
+            if self._failed or self._sender.is_alive():
+                raise TimeoutError
+            self._proc.wait(timeout)
+        except (subprocess.TimeoutExpired, TimeoutError):
             self.close()
             return False
-        return self._proc.returncode == 0 and Path(path).is_file()
+        return self._proc.returncode == 0 and self._path.is_file()
 
     def close(self) -> None:
         """End the worker (killed if still running) and reap it."""
         if self._proc.poll() is None:
             self._proc.kill()
         self._proc.wait()
-        for stream in (self._proc.stdin, self._proc.stderr):
+        for stream in (getattr(self._proc, "stdin", None), getattr(self._proc, "stderr", None)):
             if stream is not None and not stream.closed:
                 stream.close()
 

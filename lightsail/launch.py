@@ -228,7 +228,9 @@ class LaunchResult:
         from lightsail.output import atomic_write_json, atomic_write_text, write_folder
         from lightsail.scenario import scenario_toml
 
-        writers = {}
+        writers, png = {}, {}
+        if plot:  # first: the worker draws while the other files are written
+            writers["launch.png"] = lambda p: png.update(path=p, sent=_send_figure(figure, self, p))
         for i, run in enumerate(self.runs):
             stem = "timeseries" if i == 0 else f"timeseries_{_slug(run.label)}"
             writers[f"{stem}.ecsv"] = lambda p, i=i: self._write_series(i, p, "ecsv")
@@ -237,12 +239,37 @@ class LaunchResult:
             if hasattr(run.eta, "node_table"):
                 writers["eta_numerical.ecsv"] = lambda p, e=run.eta: e.node_table().write(p, format="ascii.ecsv")
         writers["scenario.toml"] = lambda p: atomic_write_text(p, scenario_toml(self.scenario))
-        if plot:
-            writers["launch.png"] = lambda p: (figure is not None and figure.draw(self.runs, self.summary.get("title"), p)) \
-                or self.plot(p)
         writers.update(extra or {})
-        writers["summary.json"] = lambda p: atomic_write_json(p, self.summary_at(folder))
+
+        def summary(p):
+            if plot and not (png["sent"] and figure.wait()):
+                self.plot(png["path"])  # no worker, or it failed: drawn here
+            atomic_write_json(p, self.summary_at(folder))
+        writers["summary.json"] = summary
+        if plot and figure is not None:  # an error or signal while it draws: end it before the folder goes
+            writers = {name: (w if name == "launch.png" else _ending(figure, w)) for name, w in writers.items()}
         return write_folder(folder, writers, last="summary.json", command="launch", overwrite=overwrite)
+
+
+def _ending(figure, write):
+    """``write`` that, when it raises (Ctrl-C and SIGTERM included), first ends the
+    figure worker, so nothing is still writing into the temporary folder as it is removed."""
+    def guarded(path):
+        try:
+            write(path)
+        except BaseException:
+            figure.close()
+            raise
+    return guarded
+
+
+def _send_figure(figure, result, path) -> bool:
+    """Hand the launch figure to ``figure`` (a :class:`lightsail.figures.LaunchFigureWorker`
+    or None) without waiting; True when it was sent."""
+    if figure is None:
+        return False
+    figure.send(result.runs, result.summary.get("title"), path)
+    return True
 
 
 def launch_title(name: str, overrides: dict, eta_a_record: dict | None = None, numerical=None) -> str:

@@ -14,8 +14,9 @@ def result():
     return lightsail.launch(eta="closed-form", compare=("constant:0.5",), t_end="60 s")
 
 
-def test_worker_png_equals_the_in_process_png(result, tmp_path):
-    with LaunchFigureWorker() as worker:
+@pytest.mark.parametrize("fork", [True, False], ids=["forked", "new-interpreter"])
+def test_worker_png_equals_the_in_process_png(result, tmp_path, fork):
+    with LaunchFigureWorker(fork=fork) as worker:
         assert worker.draw(result.runs, result.summary["title"], tmp_path / "w.png") is True
     result.plot(tmp_path / "in.png")
     assert (tmp_path / "w.png").read_bytes() == (tmp_path / "in.png").read_bytes()
@@ -50,3 +51,24 @@ def test_closing_an_unused_worker_ends_it_and_writes_nothing(tmp_path):
         pass
     assert worker._proc.returncode is not None
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_error_while_the_worker_draws_ends_it_and_leaves_no_temporary_folder(result, tmp_path):
+    """launch.png is sent first and drawn while the other files are written; a writer that
+    fails then must end the worker before the temporary folder is removed."""
+    def failing(path):
+        raise RuntimeError("disk full")
+
+    with LaunchFigureWorker() as worker:
+        with pytest.raises(RuntimeError, match="disk full"):
+            result.write(tmp_path / "w", figure=worker, extra={"zzz.csv": failing})
+        assert worker._proc.returncode is not None
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_closed_worker_is_not_sent_anything(result, tmp_path):
+    """send() after close() (forked worker: its pipe closed) reports failure, no exception."""
+    worker = LaunchFigureWorker(fork=True)
+    worker.close()
+    worker.send(result.runs, None, tmp_path / "x.png")
+    assert worker.wait() is False and not (tmp_path / "x.png").exists()
