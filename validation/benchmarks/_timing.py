@@ -31,18 +31,39 @@ def best_of(fn, repeat: int) -> float:
     return timed(fn, repeat)[0]
 
 
+_PAIRS: dict = {}
+"""Floor plans made in this process, by (n, dtype, threads): planned once, kept."""
+
+
 def fft_pair(n: int, dtype="complex128", threads: int | None = None):
     """A callable running one bare pyfftw forward + inverse in-place FFT pair on an
-    n×n aligned array (FFTW_MEASURE): the floor every benchmark ratio refers to."""
+    n×n aligned array (FFTW_MEASURE): the floor every benchmark ratio refers to.
+
+    The floor is planned afresh in this process, with FFTW's wisdom set aside while it
+    is measured (and restored after): a plan taken from persisted wisdom is only as
+    good as the load when it was measured (seen: a 2048² complex128 inverse at twice
+    the time of its forward, which made a step look faster than its floor). Planning
+    costs ~2 s at 1024², ~6 s at 2048², ~20 s at 4096² per dtype, once per process.
+    """
+    import numpy as np
     import pyfftw
 
     from waveoptics._fft import _cpu_count
 
-    a = pyfftw.empty_aligned((n, n), dtype=dtype)
-    a[...] = 1.0
-    kw = dict(axes=(0, 1), flags=("FFTW_MEASURE",), threads=threads or _cpu_count())
-    fwd = pyfftw.FFTW(a, a, direction="FFTW_FORWARD", **kw)
-    bwd = pyfftw.FFTW(a, a, direction="FFTW_BACKWARD", **kw)
+    key = (int(n), np.dtype(dtype).str, threads or _cpu_count())
+    if key not in _PAIRS:
+        a = pyfftw.empty_aligned((n, n), dtype=dtype)
+        kw = dict(axes=(0, 1), flags=("FFTW_MEASURE",), threads=key[2])
+        saved = pyfftw.export_wisdom()
+        pyfftw.forget_wisdom()
+        try:
+            plans = (pyfftw.FFTW(a, a, direction="FFTW_FORWARD", **kw), pyfftw.FFTW(a, a, direction="FFTW_BACKWARD", **kw))
+        finally:
+            pyfftw.forget_wisdom()
+            pyfftw.import_wisdom(saved)
+        a[...] = 1.0
+        _PAIRS[key] = plans
+    fwd, bwd = _PAIRS[key]
 
     def pair():
         fwd.execute()

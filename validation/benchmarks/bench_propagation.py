@@ -7,7 +7,8 @@ measured with its goal, met/missed and the load average:
 
 - unpadded ``angular_spectrum`` at N = 1024 and 2048 (quick: 256, 512), complex128 and
   complex64, against a bare pyfftw forward + inverse in-place FFT pair of the same size
-  and dtype (FFTW_MEASURE, same threads): goal <= 1.10x; beside it
+  and dtype (FFTW_MEASURE, same threads, planned afresh in this run:
+  :func:`validation.benchmarks._timing.fft_pair`): goal <= 1.10x; beside it
   ``multiply_pass_x_pair``, the transfer-function multiply alone (one read-write pass
   over the spectrum plus the half TF), what a step adds to the pair in memory traffic;
 - 2x zero-padded step at N = 2048 (quick: 512) against the padded (2N) FFT pair, its real
@@ -19,8 +20,9 @@ measured with its goal, met/missed and the load average:
 - information rows: the peak memory of one step in field arrays, and the peers
   (prysm, LightPipes, POPPY, hcipy) when installed (``pip install .[peers]``).
 
-Run: ``python -m validation.benchmarks.bench_propagation [--quick]`` (quick ~2 s,
-full ~20 s at load ~1; a first full run also plans the 4096² transforms: ~2 min).
+Run: ``python -m validation.benchmarks.bench_propagation [--quick]`` (quick ~7 s,
+full ~70 s at load ~1, 50 s of it planning the floors afresh; a first full run also
+plans the step's 4096² transforms: ~2 min more).
 """
 
 import argparse
