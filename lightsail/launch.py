@@ -223,8 +223,9 @@ class LaunchResult:
         unless ``overwrite`` (then the files are written into it, others kept).
         ``extra`` maps further file names to writers (``throttled.csv``); ``figure``, a
         :class:`lightsail.figures.LaunchFigureWorker` started before the launch, draws
-        ``launch.png`` in its own process (in-process if it fails). Returns the written
-        paths."""
+        ``launch.png`` in its own process: sent first, drawn while the other files are
+        written, awaited before ``summary.json`` (drawn in-process if the worker fails;
+        a writer that raises ends the worker first). Returns the written paths."""
         from lightsail.output import atomic_write_json, atomic_write_text, write_folder
         from lightsail.scenario import scenario_toml
 
