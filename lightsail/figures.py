@@ -7,6 +7,7 @@ state); every file is written atomically.
 
 from __future__ import annotations
 
+import weakref
 from pathlib import Path
 
 import numpy as np
@@ -42,8 +43,8 @@ _PANELS = (("a", "acceleration a [m/s²]", 1.0), ("v", "velocity v [10⁶ m/s]",
 
 
 PNG_COMPRESS_LEVEL = 1
-"""zlib level of every PNG written (0-9): level 1 writes the launch figure in 0.23 s
-against 0.31 s at PIL's default 6, for a file 9 % larger (214 -> 233 kB)."""
+"""zlib level of every PNG written (0-9): level 1 saves a six-panel launch figure in
+0.23 s against 0.31 s at PIL's default 6, for a file 9 % larger (214 -> 233 kB)."""
 
 
 def save_figure(fig, path, dpi: int = DPI) -> Path:
@@ -154,6 +155,10 @@ class _Forked:
     write end is closed once, by the thread writing to it (so a partial write can never
     go on into a reused descriptor), or by :meth:`kill` when nothing was sent."""
 
+    live = weakref.WeakSet()
+    """The workers of this process whose pipes may still be open (a new child closes
+    their write ends)."""
+
     def __init__(self):
         import os
         import threading
@@ -164,6 +169,7 @@ class _Forked:
             _child(read, write)
         os.close(read)
         self._write, self._lock, self._sending, self.returncode = write, threading.Lock(), False, None
+        _Forked.live.add(self)
 
     def send(self, data: bytes) -> None:
         """Write ``data`` and end the child's input (BrokenPipeError once it is closed)."""
@@ -226,8 +232,10 @@ class _Forked:
 
 
 def _child(read: int, write: int):
-    """Body of the forked worker: default signal actions, output to /dev/null, draw, and
-    ``os._exit`` (no atexit handlers or buffers of the parent run twice)."""
+    """Body of the forked worker: default signal actions, the inherited write ends of
+    the workers' pipes closed (``write`` and those of other live workers), output to
+    /dev/null, draw, and ``os._exit`` (no atexit handlers or buffers of the parent run
+    twice)."""
     import os
     import signal
 
@@ -235,7 +243,8 @@ def _child(read: int, write: int):
     try:
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, signal.SIG_DFL)
-        os.close(write)
+        for fd in [write] + [w._write for w in list(_Forked.live) if w._write is not None]:
+            os.close(fd)  # the write ends of this pipe and of any other live worker's: their EOF must not wait on us
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, 1)
         os.dup2(devnull, 2)

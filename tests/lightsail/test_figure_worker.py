@@ -72,3 +72,13 @@ def test_a_closed_worker_is_not_sent_anything(result, tmp_path):
     worker.close()
     worker.send(result.runs, None, tmp_path / "x.png")
     assert worker.wait() is False and not (tmp_path / "x.png").exists()
+
+
+def test_two_live_forked_workers_each_see_the_end_of_their_own_input(result, tmp_path):
+    """The second child must not hold the first one's pipe open (the first would wait
+    for the end of its input as long as the second lives): both draw."""
+    with LaunchFigureWorker(fork=True) as first, LaunchFigureWorker(fork=True) as second:
+        first.send(result.runs, None, tmp_path / "a.png")  # while the second child lives
+        assert first.wait(timeout=60) is True
+        assert second.draw(result.runs, None, tmp_path / "b.png") is True
+    assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
