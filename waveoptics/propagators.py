@@ -184,18 +184,21 @@ def _build_asm(shape, dtype, dx, z, wavelength, scale, band_limit) -> np.ndarray
     The −1 is taken out analytically (−λ²f²/(1+√(1−λ²f²))) so the phase stays exact
     for kz ~ 1e12. Band limit of Matsushima & Shimobaba, Opt. Express 17, 19662 (2009),
     eq. 13: |f| < 1/(λ √((2 z/L)² + 1)) per axis, L = the (padded) window width.
-    Built in blocks of ~32k samples (float64 arithmetic) so the only full-size array
-    is the result: a step's peak memory stays at input + output + transfer function.
+    Built in blocks of 32k-128k samples (float64 arithmetic; <= 2 MiB temporaries) so
+    the only full-size array is the result: a step's peak memory stays at input +
+    output + transfer function.
     H depends on fx² and fy² only and fftfreq's negative frequencies are the exact
     negatives of the positive ones, so one quadrant (indices 0..N/2 on each axis) is
     computed and mirrored (the full evaluation to 1 ulp: numpy's vectorised exp may
     round a sample differently by its position in a block), at a quarter of the cost,
-    its blocks on two threads (the first step of a new geometry pays it). Only rows
+    its blocks on two threads (the first step of a new geometry pays it); on a square
+    grid fy = fx, so only the quadrant's upper triangle is evaluated and the rest is
+    its transpose (with the larger blocks, measured at 2048²: 32 -> 18 ms). Only rows
     0..N/2 are kept (:func:`_apply_half` reads row N − i as row i): half the memory of
     the cached TF and half its traffic in every step's multiply.
     """
-    rows = max(1, 32768 // shape[1])
     qy, qx = shape[0] // 2 + 1, shape[1] // 2 + 1
+    rows = max(1, 32768 // shape[1], min(131072 // shape[1], -(-qy // 8)))  # 32k-128k samples a block, 8+ if it can
     fy = _fft_freqs(shape[0], dx)[:qy]
     fx = _fft_freqs(shape[1], dx)[None, :qx]
     k = 2 * np.pi / wavelength
@@ -206,17 +209,26 @@ def _build_asm(shape, dtype, dx, z, wavelength, scale, band_limit) -> np.ndarray
         keep_x &= np.abs(fx) < 1.0 / (wavelength * math.hypot(2 * z / (shape[1] * dx), 1.0))
         keep_y = np.abs(fy) < 1.0 / (wavelength * math.hypot(2 * z / (shape[0] * dx), 1.0))
     h = np.empty((qy, shape[1]), dtype)
+    square = shape[0] == shape[1]  # then fy = fx and the quadrant is symmetric: H[i, j] = H[j, i]
 
     def fill(start):
         sl = slice(start, min(start + rows, qy))
-        s = (wavelength * fx) ** 2 + (wavelength * fy[sl, None]) ** 2
+        c0 = start if square else 0  # a square grid's rows need only the columns from the diagonal on
+        s = (wavelength * fx[:, c0:]) ** 2 + (wavelength * fy[sl, None]) ** 2
         phase = -k * z * s / (1.0 + np.sqrt(np.maximum(1.0 - s, 0.0)))
         block = factor * np.exp(1j * phase)
-        block[(s >= 1.0) | ~keep_x | ~keep_y[sl, None]] = 0
-        h[sl, :qx] = block
+        block[(s >= 1.0) | ~keep_x[:, c0:] | ~keep_y[sl, None]] = 0
+        h[sl, c0:qx] = block
 
-    _blocks(fill, range(0, qy, rows))
-    h[:, qx:] = h[:, shape[1] - qx:0:-1]   # column N - j mirrors column j
+    def finish(start):  # once every block is filled: reads only the upper triangle of rows above
+        sl = slice(start, min(start + rows, qy))
+        if square and start:
+            h[sl, :start] = h[:start, sl].T   # below the diagonal: the transpose of what is above it
+        h[sl, qx:] = h[sl, shape[1] - qx:0:-1]   # column N - j mirrors column j
+
+    starts = range(0, qy, rows)
+    _blocks(fill, starts)
+    _blocks(finish, starts)
     return h
 
 

@@ -32,3 +32,31 @@ def test_transfer_function_half_and_mirror_match_direct_evaluation():
     s = (wl * fx) ** 2 + (wl * fy) ** 2
     ref = np.exp(1j * (-2 * np.pi / wl * z * s / (1 + np.sqrt(1 - s)))) * np.exp(2j * np.pi * np.fmod(z, wl) / wl)
     np.testing.assert_allclose(h, ref, rtol=1e-12)
+
+
+@pytest.mark.parametrize("n", [12, 13, 64, 65, 300])
+@pytest.mark.parametrize("band_limit", [False, True])
+def test_square_grid_transfer_function_from_its_upper_triangle_matches_direct_evaluation(n, band_limit):
+    """On a square grid only the quadrant's upper triangle is evaluated (fy = fx) and the
+    rest transposed and mirrored: equal, to the last bit of numpy's exp (which may round
+    a sample differently by its place in a block: 1 ulp), to the same formula evaluated
+    directly on the whole grid, band limit (Matsushima & Shimobaba 2009, eq. 13) and
+    evanescent cut included, and exactly symmetric (H[i, j] = H[j, i]). The formula
+    itself is checked against Goodman's exact transfer function above."""
+    from waveoptics.propagators import _plane_phase
+
+    dx, z, wl = 0.4e-6, 2e-3, 1.064e-6  # λ/dx = 2.66: evanescent corners; z: the band limit cuts
+    half = _build_asm((n, n), np.complex128, dx, z, wl, 1.0, band_limit)
+    h = np.ones((n, n), complex)
+    _apply_half(h, half)
+    f = np.fft.fftfreq(n, dx)
+    s = (wl * f[None, :]) ** 2 + (wl * f[:, None]) ** 2
+    ref = _plane_phase(z, wl) * np.exp(1j * (-2 * np.pi / wl * z * s / (1.0 + np.sqrt(np.maximum(1.0 - s, 0.0)))))
+    cut = s >= 1
+    if band_limit:
+        out = np.abs(f) >= 1 / (wl * np.hypot(2 * z / (n * dx), 1))
+        cut |= out[None, :] | out[:, None]
+    ref[cut] = 0
+    assert cut.any() and not cut.all()
+    np.testing.assert_allclose(h, ref, rtol=0, atol=2 * np.spacing(1.0))
+    np.testing.assert_array_equal(h, h.T)
