@@ -14,7 +14,9 @@ measured with its goal, met/missed and the load average:
 - 2x zero-padded step at N = 2048 (quick: 512) against the padded (2N) FFT pair, its real
   floor: goal <= 1.15x;
 - the first step in a second process with the wisdom persisted, N = 2048 (quick: 512),
-  against a warm step in that same process: goal <= 2x;
+  against a warm step in that same process: goal <= 2x (the median of
+  :data:`FIRST_STEP_PROCESSES` fresh processes, the range beside it: a single first
+  step is one sample of page faults and cache state);
 - full mode only: the first step ever (empty wisdom cache) at N = 1024, which must say
   in one stderr line that planning takes seconds;
 - information rows: the peak memory of one step in field arrays, and the peers
@@ -180,15 +182,22 @@ def _subprocess(n: int, repeat: int, cache=None) -> tuple:
     return json.loads(out.stdout.strip().splitlines()[-1]), out.stderr
 
 
+FIRST_STEP_PROCESSES = 5
+"""Fresh processes whose first step is timed (each has one; the median is the row)."""
+
+
 def _first_step_rows(backend, n: int, quick: bool) -> list:
     """The first step of a fresh process once this one has planned (and saved) size n."""
     from waveoptics.propagators import angular_spectrum
 
     angular_spectrum(_field(n, np.complex128), 1.0, backend=backend)  # wisdom for n exists on disk
-    res, _ = _subprocess(n, 3)
+    runs = sorted((_subprocess(n, 3)[0] for _ in range(FIRST_STEP_PROCESSES)), key=lambda r: r["first"] / r["warm"])
+    res = runs[len(runs) // 2]  # the median process: one first step each, spread 1.9-3.0x on an idle machine
     rows = [report(goal_row(f"first step N={n} in a second process (wisdom persisted) / warm step", res["first"],
                             res["first"] / res["warm"], 2.0, "x warm", warm_seconds=res["warm"],
-                            import_seconds=res["import"]))]
+                            import_seconds=res["import"], processes=len(runs),
+                            range_x_warm=f"{runs[0]['first'] / runs[0]['warm']:.2f}-"
+                                         f"{runs[-1]['first'] / runs[-1]['warm']:.2f}"))]
     if not quick:
         with tempfile.TemporaryDirectory() as tmp:
             res, err = _subprocess(1024, 1, cache=tmp)
