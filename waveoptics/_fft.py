@@ -494,6 +494,17 @@ class FFTWBackend:
         self._execute(kept, kept, (-1,), "FFTW_BACKWARD", shape)
         return buf if keep == shape else kept[:, kcols].copy()
 
+    def forget_wisdom(self) -> None:
+        """Discard every plan this process knows (FFTW's wisdom, loaded or learnt, and
+        the cached plans): the next transform of each kind is measured afresh, and the
+        file then keeps only what is measured from here on (``lightsail wisdom
+        --replan``: a plan measured while the machine was busy stays slow; one stored
+        2048² complex128 inverse ran at twice its forward's time)."""
+        with self._lock:
+            self._pyfftw.forget_wisdom()
+            self._plans.clear()
+            self._planned.clear()
+
     def _load_wisdom(self) -> None:
         """Import the persisted wisdom; a file that fails any check is ignored with one
         warning (it is rewritten after the next new plan)."""
