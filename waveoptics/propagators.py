@@ -222,8 +222,11 @@ def _build_asm(shape, dtype, dx, z, wavelength, scale, band_limit) -> np.ndarray
 
     def finish(start):  # once every block is filled: reads only the upper triangle of rows above
         sl = slice(start, min(start + rows, qy))
-        if square and start:
-            h[sl, :start] = h[:start, sl].T   # below the diagonal: the transpose of what is above it
+        if square:  # below the diagonal: the transpose of what is above it (exactly symmetric)
+            h[sl, :start] = h[:start, sl].T
+            d = h[sl, sl]
+            lower = np.tril_indices(d.shape[0], -1)
+            d[lower] = d.T[lower]
         h[sl, qx:] = h[sl, shape[1] - qx:0:-1]   # column N - j mirrors column j
 
     starts = range(0, qy, rows)
