@@ -212,7 +212,7 @@ class _Forked:
             if end is not None and time.monotonic() > end:
                 raise TimeoutError(f"figure worker {self.pid} still drawing after {timeout} s")
             time.sleep(delay)
-            delay = min(2 * delay, 0.02)
+            delay = min(2 * delay, 0.005)
         return self.returncode
 
     def kill(self) -> None:
@@ -290,8 +290,8 @@ class LaunchFigureWorker:
             return
         root = str(Path(__file__).resolve().parents[1])
         env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [root, os.environ.get("PYTHONPATH")])))
-        self._proc = subprocess.Popen([sys.executable, "-c", _WORKER], stdin=subprocess.PIPE,
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
+        self._proc = subprocess.Popen([sys.executable, "-c", _WORKER], stdin=subprocess.PIPE,  # output unread:
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)  # never a full pipe
 
     def draw(self, runs, title, path) -> bool:
         """Send ``runs`` (LaunchRun s) to the worker, which saves their panels to ``path``
