@@ -103,7 +103,8 @@ def _import_pyfftw():
     dask.array and scipy.fftpack when they are installed (1.5 s and 0.4 s of a 3 s import
     on 2 loaded cores, for interfaces this library never uses); those two optional
     imports are skipped when not loaded yet. The skipped interfaces stay importable
-    (``from pyfftw.interfaces import scipy_fft`` imports the submodule on demand)."""
+    (``from pyfftw.interfaces import scipy_fft`` imports the submodule on demand) and
+    readable as attributes (:func:`_lazy_interfaces`)."""
     import sys
 
     if "pyfftw" in sys.modules:
@@ -117,7 +118,36 @@ def _import_pyfftw():
         for m in blocked:
             if m in sys.modules and sys.modules[m] is None:
                 del sys.modules[m]
+    _lazy_interfaces(pyfftw.interfaces)
     return pyfftw
+
+
+_SKIPPED_INTERFACES = ("scipy_fftpack", "scipy_fft", "dask_fft")
+"""The submodules ``pyfftw.interfaces`` skips when scipy.fftpack / dask.array.fft do not
+import (:func:`_import_pyfftw` blocks those two while it imports pyfftw)."""
+
+
+def _lazy_interfaces(interfaces) -> None:
+    """Give ``pyfftw.interfaces`` back the submodules its init skipped, as attributes
+    imported on first use (PEP 562 ``__getattr__``): a library that reads
+    ``pyfftw.interfaces.scipy_fft`` after ``import pyfftw`` (hcipy does) gets it, at
+    the import cost it would have paid anyway; one that cannot be imported reads as
+    absent (AttributeError, so ``hasattr`` is False)."""
+    missing = {n for n in _SKIPPED_INTERFACES if n not in vars(interfaces)}
+    if not missing or "__getattr__" in vars(interfaces):
+        return
+
+    def __getattr__(name):
+        if name in missing:
+            import importlib
+
+            try:
+                return importlib.import_module(f"{interfaces.__name__}.{name}")
+            except ImportError as e:
+                raise AttributeError(f"module {interfaces.__name__!r} has no attribute {name!r} ({e})") from e
+        raise AttributeError(f"module {interfaces.__name__!r} has no attribute {name!r}")
+
+    interfaces.__getattr__ = __getattr__
 
 
 class _WisdomError(ValueError):

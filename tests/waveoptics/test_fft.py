@@ -364,3 +364,24 @@ def test_recycled_output_does_not_alias_a_live_field():
     second = propagators.angular_spectrum(f, 2.0, backend=be)
     assert not np.shares_memory(first.data, second.data)
     np.testing.assert_array_equal(first.data, saved)
+
+
+_INTERFACES = """
+import sys
+from waveoptics._fft import _import_pyfftw
+pyfftw = _import_pyfftw()
+print("dask.array" in sys.modules, "scipy.fftpack" in sys.modules)   # not loaded by our import
+import numpy as np
+a = np.arange(16.0).reshape(4, 4) + 0j
+ok = np.allclose(pyfftw.interfaces.scipy_fft.fft2(a), np.fft.fft2(a))   # read as an attribute (hcipy does)
+print(ok, hasattr(pyfftw.interfaces, "scipy_fftpack"), hasattr(pyfftw.interfaces, "no_such_interface"))
+"""
+
+
+def test_skipped_pyfftw_interfaces_stay_readable_as_attributes(tmp_path):
+    """_import_pyfftw keeps dask.array and scipy.fftpack out of the import (start-up), yet a
+    library that reads pyfftw.interfaces.scipy_fft after `import pyfftw` (hcipy's
+    hcipy._math.fft) still gets it; the reference is numpy.fft.fft2."""
+    out = _run(_INTERFACES, tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["False", "False", "True", "True", "False"]
