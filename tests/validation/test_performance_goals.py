@@ -53,3 +53,27 @@ def test_no_goal_rows_no_goal_table(tmp_path, monkeypatch):
     monkeypatch.setattr(performance, "_import_benchmark", benches.__getitem__)
     result = performance.run(tmp_path, quick=True)
     assert len(result.tables) == 1 and result.tables[0][0].startswith("bench_info")
+
+
+def test_an_installed_peer_that_fails_is_a_row_not_a_silent_skip(monkeypatch):
+    """A peer that imports but fails to set up (a changed API, a clash in the process)
+    is tabled with its error; one that is not installed is left out."""
+    import sys
+
+    import numpy as np
+
+    from validation.benchmarks import bench_propagation
+
+    class Broken(types.ModuleType):
+        def __getattr__(self, name):
+            if name.startswith("__"):  # the import machinery and inspect probe these
+                raise AttributeError(name)
+            raise RuntimeError("changed API")
+
+    monkeypatch.setitem(sys.modules, "hcipy", Broken("hcipy"))
+    for absent in ("prysm", "prysm.propagation", "LightPipes", "poppy"):
+        monkeypatch.setitem(sys.modules, absent, None)  # import raises ImportError: not installed
+    failed = []
+    steps = bench_propagation._peer_steps(8, bench_propagation._field(8, np.complex128), 1.0, failed)
+    assert steps == {}
+    assert [r["name"] for r in failed] == ["peer hcipy: installed but failed (RuntimeError: changed API)"]

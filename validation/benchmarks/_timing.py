@@ -12,7 +12,7 @@ import os
 import sys
 import time
 
-__all__ = ["best_of", "timed", "fft_pair", "interleaved", "load", "goal_row", "report", "run_main"]
+__all__ = ["best_of", "timed", "fft_pair", "interleaved", "load", "goal_row", "report", "run_main", "peer_failed"]
 
 
 def timed(fn, repeat: int) -> tuple:
@@ -115,6 +115,13 @@ def report(row: dict) -> dict:
     print(text, flush=True)
     sys.stdout.flush()
     return row
+
+
+def peer_failed(name: str, error: BaseException) -> dict:
+    """The information row of a peer that is installed but failed to set up or run (a
+    changed API, a clash in one process): printed and tabled, never silently skipped
+    (one such skip hid a crash of hcipy next to our pyfftw import)."""
+    return report({"name": f"peer {name}: installed but failed ({type(error).__name__}: {str(error)[:160]})"})
 
 
 def run_main(run, argv=None) -> int:

@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from validation.benchmarks._timing import best_of, fft_pair, goal_row, interleaved, report
+from validation.benchmarks._timing import best_of, fft_pair, goal_row, interleaved, peer_failed, report
 
 __all__ = ["run", "main"]
 
@@ -72,8 +72,10 @@ def _peak_memory_arrays(field, n: int, dtype) -> float:
     return 1.0 + peak / (n * n * np.dtype(dtype).itemsize)
 
 
-def _peer_steps(n: int, field, z: float) -> dict:
-    """Each installed peer's accurate step on the same field (absent peers left out)."""
+def _peer_steps(n: int, field, z: float, failed: list) -> dict:
+    """Each installed peer's accurate step on the same field (absent peers left out; one
+    installed that fails adds its :func:`~validation.benchmarks._timing.peer_failed`
+    row to ``failed``)."""
     steps = {}
     data, dx, wl = np.asarray(field.data), field.grid.dx, field.wavelength
     try:
@@ -81,16 +83,31 @@ def _peer_steps(n: int, field, z: float) -> dict:
 
         tf = angular_spectrum_transfer_function(n, wl * 1e6, dx * 1e3, z * 1e3)
         steps["prysm (precomputed TF)"] = lambda: angular_spectrum(data, wl * 1e6, dx * 1e3, z * 1e3, tf=tf)
-    except Exception:  # noqa: BLE001 - a missing or changed peer is skipped
+    except ImportError:  # not installed
         pass
+    except Exception as e:  # noqa: BLE001 - installed but changed: a row says so
+        failed.append(peer_failed("prysm", e))
     try:
         import LightPipes as lp
 
         lpf = lp.Begin(n * dx, wl, n)
         lpf.field = data.astype(complex)
         steps["LightPipes Forvard"] = lambda: lp.Forvard(lpf, z)
-    except Exception:  # noqa: BLE001
+    except ImportError:
         pass
+    except Exception as e:  # noqa: BLE001
+        failed.append(peer_failed("LightPipes", e))
+    try:
+        import astropy.units as u
+        import poppy
+
+        pwf = poppy.FresnelWavefront(n * dx / 2 * u.m, wavelength=wl * u.m, npix=n, oversample=1)
+        pwf.wavefront = data.astype(complex)  # same pitch dx; z << its beam's Rayleigh range: plane-to-plane steps
+        steps["POPPY FresnelWavefront.propagate_fresnel"] = lambda: pwf.propagate_fresnel(z * u.m)
+    except ImportError:
+        pass
+    except Exception as e:  # noqa: BLE001
+        failed.append(peer_failed("POPPY", e))
     try:
         import hcipy
 
@@ -98,8 +115,10 @@ def _peer_steps(n: int, field, z: float) -> dict:
         hf = hcipy.Wavefront(hcipy.Field(data.ravel(), grid), wl)
         prop = hcipy.AngularSpectrumPropagator(grid, z)
         steps["hcipy AngularSpectrum"] = lambda: prop(hf)
-    except Exception:  # noqa: BLE001
+    except ImportError:
         pass
+    except Exception as e:  # noqa: BLE001
+        failed.append(peer_failed("hcipy", e))
     return steps
 
 
@@ -129,8 +148,12 @@ def _step_rows(backend, sizes, repeat: int) -> list:
                                         fft_pair_seconds=best["pair"],
                                         multiply_pass_x_pair=best["multiply"] / best["pair"])))
             if dtype is np.complex128:
-                for peer, fn in _peer_steps(n, f, 1.0).items():
-                    t = best_of(fn, 2)
+                for peer, fn in _peer_steps(n, f, 1.0, rows).items():
+                    try:
+                        t = best_of(fn, 2)
+                    except Exception as e:  # noqa: BLE001 - a peer that fails to run is a row, not a crash
+                        rows.append(peer_failed(peer, e))
+                        continue
                     rows.append(report({"name": f"{peer} N={n} complex128", "seconds": t,
                                         "ratio_to_fft_pair": t / best["pair"], "ours_speedup": t / best["step"]}))
     return rows

@@ -27,30 +27,36 @@ import time
 
 import numpy as np
 
-from validation.benchmarks._timing import best_of, fft_pair, goal_row, interleaved, report
+from validation.benchmarks._timing import best_of, fft_pair, goal_row, interleaved, peer_failed, report
 
 __all__ = ["run", "main"]
 
 DX, R0, L0 = 0.01, 0.1, 100.0
 
 
-def _peers(n: int) -> dict:
-    """Peer screen generators at the same N, pitch, r0 and L0 (absent ones left out)."""
+def _peers(n: int, failed: list) -> dict:
+    """Peer screen generators at the same N, pitch, r0 and L0 (absent ones left out; one
+    installed that fails adds its :func:`~validation.benchmarks._timing.peer_failed` row
+    to ``failed``)."""
     out = {}
     try:
         from aotools.turbulence import phasescreen
 
         out["aotools ft_sh_phase_screen"] = lambda: phasescreen.ft_sh_phase_screen(R0, n, DX, L0, 0.01)
-    except Exception:  # noqa: BLE001 - a missing or changed peer is skipped
+    except ImportError:  # not installed
         pass
+    except Exception as e:  # noqa: BLE001 - installed but changed: a row says so
+        failed.append(peer_failed("aotools", e))
     try:
         import hcipy
 
         grid = hcipy.make_pupil_grid(n, n * DX)
         layer = hcipy.FiniteAtmosphericLayer(grid, hcipy.Cn_squared_from_fried_parameter(R0, 500e-9), L0)
         out["hcipy FiniteAtmosphericLayer (reset)"] = lambda: layer.reset(make_independent_realization=True)
-    except Exception:  # noqa: BLE001
+    except ImportError:
         pass
+    except Exception as e:  # noqa: BLE001
+        failed.append(peer_failed("hcipy", e))
     return out
 
 
@@ -89,8 +95,12 @@ def _screen_rows(n: int, repeat: int) -> list:
                                 best["model1"] / pair, 2.0, "x pair")))
     rows.append(report(goal_row(f"screen N={n} per screen of a pair (count=2) / FFT pair", best["model2"] / 2,
                                 best["model2"] / 2 / pair, 2.0, "x pair")))
-    for name, fn in _peers(n).items():
-        s = best_of(fn, 2)
+    for name, fn in _peers(n, rows).items():
+        try:
+            s = best_of(fn, 2)
+        except Exception as e:  # noqa: BLE001 - a peer that fails to run is a row, not a crash
+            rows.append(peer_failed(name, e))
+            continue
         rows.append(report({"name": f"{name}, N={n}", "seconds": s, "ratio_to_fft_pair": s / pair}))
     return rows
 
