@@ -81,8 +81,16 @@ def _peer_steps(n: int, field, z: float, failed: list) -> dict:
     try:
         from prysm.propagation import angular_spectrum, angular_spectrum_transfer_function
 
+        import scipy.fft
+
+        from waveoptics._fft import _cpu_count
+
         tf = angular_spectrum_transfer_function(n, wl * 1e6, dx * 1e3, z * 1e3)
-        steps["prysm (precomputed TF)"] = lambda: angular_spectrum(data, wl * 1e6, dx * 1e3, z * 1e3, tf=tf)
+
+        def prysm_step():  # prysm's FFTs are scipy.fft's: given the same threads as ours
+            with scipy.fft.set_workers(_cpu_count()):
+                return angular_spectrum(data, wl * 1e6, dx * 1e3, z * 1e3, tf=tf)
+        steps["prysm (precomputed TF, scipy.fft on all cores)"] = prysm_step
     except ImportError:  # not installed
         pass
     except Exception as e:  # noqa: BLE001 - installed but changed: a row says so
@@ -98,9 +106,12 @@ def _peer_steps(n: int, field, z: float, failed: list) -> dict:
     except Exception as e:  # noqa: BLE001
         failed.append(peer_failed("LightPipes", e))
     try:
+        import logging
+
         import astropy.units as u
         import poppy
 
+        logging.getLogger("poppy").setLevel(logging.ERROR)  # its oversampling advice, once per step
         pwf = poppy.FresnelWavefront(n * dx / 2 * u.m, wavelength=wl * u.m, npix=n, oversample=1)
         pwf.wavefront = data.astype(complex)  # same pitch dx; z << its beam's Rayleigh range: plane-to-plane steps
         steps["POPPY FresnelWavefront.propagate_fresnel"] = lambda: pwf.propagate_fresnel(z * u.m)
