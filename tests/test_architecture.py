@@ -293,7 +293,8 @@ _FFT_MAY_BE_USED = {
     "atmosphere/extrusion.py": "one real transform of the screen weights (the exact ribbon covariance)",
     "atmosphere/segment_draws.py": "the lattice-draw inverse transform",
     "lightsail/meta.py": "reads pyfftw's version for the provenance record (no transform)",
-    "validation/benchmarks/_timing.py": "the bare pyfftw FFT pair: the floor every benchmark is a ratio of",
+    "validation/benchmarks/_timing.py": "the bare pyfftw FFT pair: the floor every benchmark is a ratio of; "
+                                        "scipy.fft's worker count for a peer timed on it",
     "validation/cases/propagation_trust.py": "an independent reference: the exact sum of a grating's "
                                              "diffraction orders by numpy.fft",
 }

@@ -12,7 +12,7 @@ import os
 import sys
 import time
 
-__all__ = ["best_of", "timed", "fft_pair", "interleaved", "load", "goal_row", "report", "run_main", "peer_failed"]
+__all__ = ["best_of", "timed", "fft_pair", "interleaved", "load", "goal_row", "report", "run_main", "peer_failed", "scipy_fft_workers"]
 
 
 def timed(fn, repeat: int) -> tuple:
@@ -115,6 +115,16 @@ def report(row: dict) -> dict:
     print(text, flush=True)
     sys.stdout.flush()
     return row
+
+
+def scipy_fft_workers(threads: int | None = None):
+    """``scipy.fft.set_workers`` context (default: the cores ours use): a peer whose FFTs
+    are scipy.fft's (prysm) is timed with the same threads as our steps."""
+    import scipy.fft
+
+    from waveoptics._fft import _cpu_count
+
+    return scipy.fft.set_workers(threads or _cpu_count())
 
 
 def peer_failed(name: str, error: BaseException) -> dict:

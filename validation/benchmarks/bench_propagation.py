@@ -38,7 +38,8 @@ from pathlib import Path
 
 import numpy as np
 
-from validation.benchmarks._timing import best_of, fft_pair, goal_row, interleaved, peer_failed, report
+from validation.benchmarks._timing import (best_of, fft_pair, goal_row, interleaved, peer_failed, report,
+                                           scipy_fft_workers)
 
 __all__ = ["run", "main"]
 
@@ -81,14 +82,10 @@ def _peer_steps(n: int, field, z: float, failed: list) -> dict:
     try:
         from prysm.propagation import angular_spectrum, angular_spectrum_transfer_function
 
-        import scipy.fft
-
-        from waveoptics._fft import _cpu_count
-
         tf = angular_spectrum_transfer_function(n, wl * 1e6, dx * 1e3, z * 1e3)
 
         def prysm_step():  # prysm's FFTs are scipy.fft's: given the same threads as ours
-            with scipy.fft.set_workers(_cpu_count()):
+            with scipy_fft_workers():
                 return angular_spectrum(data, wl * 1e6, dx * 1e3, z * 1e3, tf=tf)
         steps["prysm (precomputed TF, scipy.fft on all cores)"] = prysm_step
     except ImportError:  # not installed
