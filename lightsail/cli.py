@@ -103,11 +103,23 @@ def _on_signal(signum, frame):
 
 def _early_signal_code(exc: BaseException) -> int | None:
     """130 / 143 for a signal's exception that escaped :func:`_main` (raised before its
-    handlers were in place: while lightsail.errors was imported); None for anything else."""
-    if isinstance(exc, KeyboardInterrupt):
-        return 130
+    handlers were in place: while lightsail.errors was imported), also when Python
+    wrapped it in another exception (its ``__cause__`` / ``__context__`` chain:
+    ``RuntimeError: Error calling __set_name__`` when it lands in a class body); None
+    for anything else."""
     terminated = getattr(sys.modules.get("lightsail.errors"), "Terminated", _TerminatedEarly)
-    return 143 if isinstance(exc, (_TerminatedEarly, terminated)) else None
+    seen, todo = set(), [exc]
+    while todo:
+        e = todo.pop()
+        if e is None or id(e) in seen:
+            continue
+        seen.add(id(e))
+        if isinstance(e, KeyboardInterrupt):
+            return 130
+        if isinstance(e, (_TerminatedEarly, terminated)):
+            return 143
+        todo += [e.__context__, e.__cause__]
+    return None
 
 
 def main(argv=None) -> int:
@@ -154,13 +166,15 @@ def _version_only(argv) -> bool:
 def _main(argv) -> int:
     if _version_only(argv):
         return 0
-    from lightsail.errors import Terminated, report
+    from lightsail.errors import Terminated, report, signal_cause
 
     try:
         try:
             parser = build_parser()
             args = parser.parse_args(argv)
-        except (KeyboardInterrupt, Terminated) as e:  # during the imports or parsing
+        except (Exception, KeyboardInterrupt, Terminated) as e:  # a signal during the imports or parsing
+            if signal_cause(e) is None:
+                raise
             code, text = report(e, "")
             print(text, file=sys.stderr)
             return code

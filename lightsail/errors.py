@@ -32,7 +32,7 @@ import traceback
 from waveoptics.errors import ParameterError, SamplingError
 
 __all__ = ["ParameterError", "SamplingError", "InputError", "UnitError", "ConfigError", "SolverError",
-           "InternalError", "Terminated", "EXIT_BAD_INPUT", "EXIT_FAILURE", "EXIT_INTERRUPTED", "EXIT_TERMINATED",
+           "InternalError", "Terminated", "signal_cause", "EXIT_BAD_INPUT", "EXIT_FAILURE", "EXIT_INTERRUPTED", "EXIT_TERMINATED",
            "classify", "report"]
 
 EXIT_BAD_INPUT = 2
@@ -74,8 +74,29 @@ def _is_solver_failure(exc: BaseException) -> bool:
     return isinstance(exc, (SolverError, IntegrationError))
 
 
+def signal_cause(exc: BaseException):
+    """The KeyboardInterrupt or :class:`Terminated` behind ``exc`` (itself, or anywhere in
+    its ``__cause__`` / ``__context__`` chain), else None. Python wraps an exception
+    raised inside some machinery: a signal arriving while a class body's descriptors
+    get their names becomes ``RuntimeError: Error calling __set_name__`` (seen at
+    SIGTERM +0.11 s, in the stdlib's ipaddress), which must still end the command as
+    the signal does."""
+    seen, todo = set(), [exc]
+    while todo:
+        e = todo.pop()
+        if e is None or id(e) in seen:
+            continue
+        seen.add(id(e))
+        if isinstance(e, (KeyboardInterrupt, Terminated)):
+            return e
+        todo += [e.__context__, e.__cause__]
+    return None
+
+
 def classify(exc: BaseException) -> str:
-    """``"input"``, ``"solver"``, ``"internal"``, ``"interrupted"`` or ``"terminated"`` (module table)."""
+    """``"input"``, ``"solver"``, ``"internal"``, ``"interrupted"`` or ``"terminated"`` (module
+    table); a signal wrapped in another exception (:func:`signal_cause`) counts as the signal."""
+    exc = signal_cause(exc) or exc
     if isinstance(exc, KeyboardInterrupt):
         return "interrupted"
     if isinstance(exc, Terminated):

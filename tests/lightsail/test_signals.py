@@ -109,3 +109,48 @@ def test_entry_module_imports_only_the_standard_library_before_its_handlers():
     tree = ast.parse((ROOT / "lightsail" / "_entry.py").read_text())
     top = [n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))]
     assert {a.name for n in top for a in n.names} <= {"os", "signal", "sys"}
+
+
+def _wrapped_by_set_name(exc):
+    """What Python makes of ``exc`` raised while a class body's descriptor gets its name
+    (a signal landing there: seen in the stdlib's ipaddress at SIGTERM +0.11 s; Python
+    3.11 wraps it in RuntimeError with the signal as its cause)."""
+    class Descriptor:
+        def __set_name__(self, owner, name):
+            raise exc
+
+    try:
+        type("Owner", (), {"attr": Descriptor()})
+    except BaseException as e:  # noqa: BLE001 - the wrapper is what we want to look at
+        return e
+    raise AssertionError("no exception")
+
+
+@pytest.mark.parametrize("exc, kind", [(KeyboardInterrupt(), "interrupted"), (None, "terminated")])
+def test_a_signal_wrapped_by_set_name_still_counts_as_the_signal(exc, kind):
+    from lightsail import errors
+
+    wrapped = _wrapped_by_set_name(exc or errors.Terminated())
+    if sys.version_info < (3, 12):  # 3.12 stopped wrapping __set_name__'s errors
+        assert isinstance(wrapped, RuntimeError) and "__set_name__" in str(wrapped)
+    assert errors.classify(wrapped) == kind
+    assert errors.classify(RuntimeError("unrelated")) == "internal"
+
+
+def test_a_wrapped_signal_while_the_parser_is_built_gives_one_line_and_143(monkeypatch, capsys):
+    from lightsail import cli, errors
+
+    def build():
+        raise _wrapped_by_set_name(errors.Terminated())
+
+    monkeypatch.setattr(cli, "build_parser", build)
+    assert cli.main(["plan"]) == 143
+    assert capsys.readouterr().err.strip().splitlines() == ["lightsail: terminated (SIGTERM); temporary files removed"]
+
+
+def test_a_wrapped_early_signal_is_recognised_before_lightsail_errors_is_whole():
+    from lightsail import cli
+
+    assert cli._early_signal_code(_wrapped_by_set_name(cli._TerminatedEarly())) == 143
+    assert cli._early_signal_code(_wrapped_by_set_name(KeyboardInterrupt())) == 130
+    assert cli._early_signal_code(RuntimeError("unrelated")) is None
