@@ -19,6 +19,7 @@ import sys
 import threading
 
 import lightsail.commands as _commands
+from lightsail._chain import exception_chain  # stdlib only: read when a signal's exception escapes
 from lightsail.commands import OneLineParser, run_command
 from lightsail.progress import add_progress_arguments
 
@@ -108,17 +109,11 @@ def _early_signal_code(exc: BaseException) -> int | None:
     ``RuntimeError: Error calling __set_name__`` when it lands in a class body); None
     for anything else."""
     terminated = getattr(sys.modules.get("lightsail.errors"), "Terminated", _TerminatedEarly)
-    seen, todo = set(), [exc]
-    while todo:
-        e = todo.pop()
-        if e is None or id(e) in seen:
-            continue
-        seen.add(id(e))
+    for e in exception_chain(exc):
         if isinstance(e, KeyboardInterrupt):
             return 130
         if isinstance(e, (_TerminatedEarly, terminated)):
             return 143
-        todo += [e.__context__, e.__cause__]
     return None
 
 

@@ -81,16 +81,9 @@ def signal_cause(exc: BaseException):
     get their names becomes ``RuntimeError: Error calling __set_name__`` (seen at
     SIGTERM +0.11 s, in the stdlib's ipaddress), which must still end the command as
     the signal does."""
-    seen, todo = set(), [exc]
-    while todo:
-        e = todo.pop()
-        if e is None or id(e) in seen:
-            continue
-        seen.add(id(e))
-        if isinstance(e, (KeyboardInterrupt, Terminated)):
-            return e
-        todo += [e.__context__, e.__cause__]
-    return None
+    from lightsail._chain import exception_chain
+
+    return next((e for e in exception_chain(exc) if isinstance(e, (KeyboardInterrupt, Terminated))), None)
 
 
 def classify(exc: BaseException) -> str:
