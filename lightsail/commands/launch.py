@@ -96,7 +96,6 @@ def add_arguments(parser) -> None:
     add_throttle_options(parser)
 
 
-
 def _add_output_options(parser) -> None:
     """--out, --overwrite, --memory-budget, --json and --no-plot."""
     parser.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help=f"output folder (default: ./{DEFAULT_OUT})")
