@@ -124,10 +124,12 @@ def _flip_if_inverted(a: np.ndarray, m: float) -> np.ndarray:
 
 def _transfer_step(field: Field, z: float, pad: int, backend, tf_factory, n_out=None) -> Field:
     """Shared body of the transfer-function propagators (FFT, multiply, inverse FFT:
-    the backend's ``transfer``, pruned when padded).
+    the backend's ``transfer``: on a column band when padded).
 
     ``tf_factory(shape, dx, z_e, scale)`` returns a function that multiplies a
-    spectrum (FFT order) in place by the transfer function times ``scale``. The
+    spectrum (FFT order) in place by the transfer function times ``scale``, and whose
+    ``rows(block, start)`` does the same to rows ``start ..`` of it (a padded step's
+    row blocks: :mod:`waveoptics._band`). The
     output keeps the central ``n_out`` samples of the padded window (default: the
     input's shape).
     """
@@ -165,17 +167,35 @@ def _angular_spectrum_tf(band_limit: bool):
     def factory(shape, dx, z, wavelength, scale, dtype):
         key = ("asm", shape, dx, z, wavelength, complex(scale), np.dtype(dtype).str, band_limit)
         h = _tf_cache.get(key, lambda: _build_asm(shape, dtype, dx, z, wavelength, scale, band_limit))
-        return lambda buf: _apply_half(buf, h)
+        return _HalfTF(h, shape[0])
     return factory
 
 
 def _apply_half(buf: np.ndarray, h: np.ndarray) -> None:
     """buf *= H in place, H given by its rows 0..N/2 (:func:`_build_asm`): row N − i of H
     is row i, read backwards (rows reversed, each row contiguous)."""
-    qy = h.shape[0]
-    np.multiply(buf[:qy], h, out=buf[:qy])
-    if buf.shape[0] > qy:
-        np.multiply(buf[qy:], h[buf.shape[0] - qy:0:-1], out=buf[qy:])
+    _HalfTF(h, buf.shape[0]).rows(buf, 0)
+
+
+class _HalfTF:
+    """Multiply by a transfer function H of ``n`` rows stored as its rows 0..n/2
+    (:func:`_build_asm`; row n − i is row i): the whole spectrum, or a block of rows."""
+
+    def __init__(self, h: np.ndarray, n: int):
+        self.h, self.n = h, n
+
+    def __call__(self, buf: np.ndarray) -> None:
+        self.rows(buf, 0)
+
+    def rows(self, block: np.ndarray, start: int) -> None:
+        """block *= H[start : start + len(block)] in place."""
+        qy, stop = self.h.shape[0], start + block.shape[0]
+        mid = min(max(qy, start), stop)  # rows start..mid are stored as they are, mid..stop mirrored
+        if mid > start:
+            np.multiply(block[:mid - start], self.h[start:mid], out=block[:mid - start])
+        if stop > mid:
+            lower = block[mid - start:]
+            np.multiply(lower, self.h[self.n - mid:self.n - stop:-1], out=lower)
 
 
 def _build_asm(shape, dtype, dx, z, wavelength, scale, band_limit) -> np.ndarray:
@@ -260,12 +280,23 @@ def _fresnel_tf_factory(shape, dx, z, wavelength, scale, dtype):
         hx = hx * scale * _plane_phase(z, wavelength)
         return hy[:, None].astype(dtype), hx[None, :].astype(dtype)
 
-    hy, hx = _tf_cache.get(key, build)
+    return _SeparableTF(*_tf_cache.get(key, build))
 
-    def apply(buf):
-        np.multiply(buf, hx, out=buf)
-        np.multiply(buf, hy, out=buf)
-    return apply
+
+class _SeparableTF:
+    """Multiply by H = hy(fy) · hx(fx), given as a column and a row: the whole
+    spectrum, or a block of rows."""
+
+    def __init__(self, hy: np.ndarray, hx: np.ndarray):
+        self.hy, self.hx = hy, hx
+
+    def __call__(self, buf: np.ndarray) -> None:
+        self.rows(buf, 0)
+
+    def rows(self, block: np.ndarray, start: int) -> None:
+        """block *= H[start : start + len(block)] in place."""
+        np.multiply(block, self.hx, out=block)
+        np.multiply(block, self.hy[start:start + block.shape[0]], out=block)
 
 
 # ----------------------------------------------------------------------- propagators

@@ -4,6 +4,7 @@ are re-pointed, never stale."""
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from waveoptics import Field, Grid
 from waveoptics._fft import FFTWBackend, ScipyBackend
@@ -60,3 +61,94 @@ def test_square_grid_transfer_function_from_its_upper_triangle_matches_direct_ev
     assert cut.any() and not cut.all()
     np.testing.assert_allclose(h, ref, rtol=0, atol=2 * np.spacing(1.0))
     np.testing.assert_array_equal(h, h.T)
+
+
+def _whole_padded(data, shape, h, keep):
+    """The reference: zero-pad to ``shape``, numpy's full FFT, times H, full inverse FFT
+    (unnormalised), the centred ``keep`` window."""
+    from waveoptics._fft import _centre
+
+    a = np.zeros(shape, complex)
+    a[_centre(shape, data.shape)] = data
+    out = np.fft.ifft2(np.fft.fft2(a) * h) * (shape[0] * shape[1])
+    return out[_centre(shape, keep)]
+
+
+class _RowsOf:
+    """A multiply with ``rows`` over a full H (what the band schedule asks of a TF)."""
+
+    def __init__(self, h):
+        self.h = h
+
+    def __call__(self, buf):
+        buf *= self.h
+
+    def rows(self, block, start):
+        block *= self.h[start:start + block.shape[0]]
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(ny=st.integers(2, 41), nx=st.integers(2, 41), py_extra=st.integers(0, 40), px_extra=st.integers(0, 40),
+       ky=st.integers(1, 81), kx=st.integers(1, 81), workers=st.integers(1, 3), block_bytes=st.sampled_from([64, 4096, 1 << 19]),
+       single=st.booleans())
+def test_band_schedule_equals_whole_padded_transforms(ny, nx, py_extra, px_extra, ky, kx, workers, block_bytes, single):
+    """The band schedule of a padded step (:mod:`waveoptics._band`) against numpy's whole
+    padded FFTs with the same H: any data shape (odd, even, not square), padding, output
+    window (smaller or larger than the data), worker count and row-block size (short
+    last blocks, one row per block). Tolerance: rounding of two length-≤81 FFT passes per
+    axis, ~1e-15 (complex128) / ~1e-7 (complex64) of the peak, times a margin of 10."""
+    from unittest import mock
+
+    from waveoptics import _band
+
+    shape = (ny + py_extra, nx + px_extra)
+    keep = (min(ky, shape[0]), min(kx, shape[1]))
+    dtype, tol = (np.complex64, 1e-6) if single else (np.complex128, 1e-14)
+    r = np.random.default_rng(ny * 1000 + nx)
+    data = (r.standard_normal((ny, nx)) + 1j * r.standard_normal((ny, nx))).astype(dtype)
+    h = np.exp(1j * r.uniform(0, 2 * np.pi, shape)).astype(dtype)
+    be = FFTWBackend(effort="FFTW_ESTIMATE", wisdom=False)
+    with mock.patch.object(_band, "BLOCK_BYTES", block_bytes):
+        got = _band.band_transfer(be, data.copy(), shape, _RowsOf(h), keep, workers)
+    ref = _whole_padded(data, shape, h, keep)
+    assert got.shape == keep and got.dtype == dtype
+    np.testing.assert_allclose(got, ref, rtol=0, atol=tol * np.abs(ref).max())
+
+
+@pytest.mark.parametrize("n, pad, n_out", [(130, 2, None), (129, 2, 200), (96, 3, 61)])
+@pytest.mark.parametrize("propagator", ["angular_spectrum", "fresnel_tf"])
+def test_threaded_padded_steps_equal_scipy_whole_transforms(n, pad, n_out, propagator, rng):
+    """Padded steps big enough for the band schedule's worker threads (>= 2^16 padded
+    samples; 2 workers) equal scipy.fft's whole padded transforms (the ScipyBackend path)
+    to rounding, with the real transfer functions (half-stored ASM, separable Fresnel),
+    twice (cached plans re-pointed at new buffers)."""
+    from waveoptics.propagators import fresnel_tf
+
+    g = Grid(n, 2e-5)
+    f = Field((rng.standard_normal((n, n)) + 1j * rng.standard_normal((n, n))), g, 1.064e-6)
+    be = FFTWBackend(effort="FFTW_ESTIMATE", wisdom=False, threads=2)
+    for z in (0.01, 0.05):
+        if propagator == "angular_spectrum":
+            a = angular_spectrum(f, z, pad=pad, n_out=n_out, backend=be).data
+            b = angular_spectrum(f, z, pad=pad, n_out=n_out, backend=ScipyBackend()).data
+        else:
+            if n_out is not None:
+                continue
+            a, b = (fresnel_tf(f, z, pad=pad, backend=x).data for x in (be, ScipyBackend()))
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * np.abs(b).max())
+
+
+def test_half_tf_rows_match_the_whole_multiply():
+    """_HalfTF.rows on any row block equals the same rows of the whole multiply (rows
+    n/2 + 1 .. n - 1 read mirrored), for even and odd n."""
+    from waveoptics.propagators import _HalfTF
+
+    for n in (8, 9):
+        half = _build_asm((n, 7), np.complex128, 1e-4, 0.3, 1.064e-6, 1.0, False)
+        whole = np.ones((n, 7), complex)
+        _HalfTF(half, n)(whole)
+        for start in range(n):
+            for stop in range(start + 1, n + 1):
+                block = np.ones((stop - start, 7), complex)
+                _HalfTF(half, n).rows(block, start)
+                np.testing.assert_array_equal(block, whole[start:stop])
