@@ -86,12 +86,12 @@ def band_transfer(be, data: np.ndarray, shape: tuple, multiply, keep: tuple, wor
     cpart, kpart = chunks(nx, workers), chunks(keep[1], workers)
     blocks = _row_blocks(py, block, workers)
     scratch = [be.empty((block, px), dtype) for _ in range(workers)]
-    with be._lock:  # plans are made here, one set per worker; the workers only execute
+    with be._lock:  # plans made here, one set per worker, held until done; the workers only execute
         col_f = [be.plan1(band, (slice(None), c), 0, "FFTW_FORWARD", t, shape) for t, c in enumerate(cpart)]
         col_b = [be.plan1(kband, (slice(None), c), 0, "FFTW_BACKWARD", t, shape) for t, c in enumerate(kpart)]
-        row_plans = [{b - a: tuple(be.plan1(s, (slice(0, b - a), slice(None)), 1, d, t, shape)
+        row_plans = [{k: tuple(be.plan1(s, (slice(0, k), slice(None)), 1, d, t, shape)
                                    for d in ("FFTW_FORWARD", "FFTW_BACKWARD"))
-                      for a, b in blocks[t]} for t, s in enumerate(scratch)]
+                      for k in {b - a for a, b in blocks[t]}} for t, s in enumerate(scratch)]
         be.save_learnt()
 
         def columns_forward(t):

@@ -152,3 +152,27 @@ def test_half_tf_rows_match_the_whole_multiply():
                 block = np.ones((stop - start, 7), complex)
                 _HalfTF(half, n).rows(block, start)
                 np.testing.assert_array_equal(block, whole[start:stop])
+
+
+def test_concurrent_padded_steps_on_one_backend_equal_serial_ones(rng):
+    """Two threads running padded steps on one backend at once (a threaded Dask worker)
+    get the serial results exactly: the band schedule's cached per-worker plans are
+    held by one step at a time."""
+    import threading
+
+    be = FFTWBackend(effort="FFTW_ESTIMATE", wisdom=False, threads=2)
+    fields = [Field(rng.standard_normal((128, 128)) + 0j, Grid(128, 2e-5), 1.064e-6) for _ in range(2)]
+    serial = [angular_spectrum(f, 0.02, pad=2, backend=be).data for f in fields]
+    got = [None, None]
+
+    def run(i):
+        for _ in range(5):
+            got[i] = angular_spectrum(fields[i], 0.02, pad=2, backend=be).data
+
+    threads = [threading.Thread(target=run, args=(i,)) for i in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for a, b in zip(got, serial):
+        np.testing.assert_array_equal(a, b)
