@@ -19,49 +19,42 @@ last. So the step is three passes, none of them over the whole padded array:
 That is nx + kx column transforms instead of the 2·Px of a padded FFT pair, one pass
 over a band instead of two multiply/transform passes over the padded array, and the
 transfer-function multiply done in cache (measured at N = 2048, 2x padding, 2 cores:
-0.74-0.92x the 4096² FFT pair, against 1.07-1.35x for the pruned whole-array schedule
+0.84-0.95x the 4096² FFT pair, against 1.07-1.35x for the pruned whole-array schedule
 it replaces; peak memory: the band, not the padded array).
 
-Every pass is split between ``workers`` threads (numpy's copies and multiplies and
-FFTW's executes release the GIL), each with its own single-thread FFTW plans, prepared
-before any worker starts (planning is not thread-safe). Results equal the whole padded
-transforms to rounding (``tests/waveoptics/test_transfer_paths.py``).
+The FFTs run on FFTW's own threads (the backend's :attr:`threads`); the copies and the
+multiply of a block, in cache, in the calling thread. Worker threads of our own that
+shared the passes were faster on an idle machine (0.80x against 0.95x at 4096²) but
+lost up to 2x at 1024² right after any OpenMP FFTW call (ours or a user's): FFTW's
+OpenMP workers spin ~8 ms after each call and take the core they would run on.
+Results equal the whole padded transforms to rounding
+(``tests/waveoptics/test_transfer_paths.py``).
 """
 
 import numpy as np
 
-__all__ = ["band_transfer", "chunks"]
+__all__ = ["band_transfer"]
 
 BLOCK_BYTES = 512 << 10
-"""Target size of one worker's scratch row block [bytes]: it and its transfer-function
-rows stay in a 1 MiB L2 cache (measured at 4096 columns, complex128: 256 KiB 0.92x,
-512 KiB 0.86x the padded pair)."""
+"""Target size of the scratch row block per FFTW thread [bytes]: each thread's rows
+stay in its core's 1 MiB L2 cache."""
 
 
-def chunks(n: int, parts: int) -> list:
-    """``parts`` contiguous slices covering range(n), sizes differing by at most one."""
-    edges = [n * i // parts for i in range(parts + 1)]
-    return [slice(a, b) for a, b in zip(edges[:-1], edges[1:])]
+def _row_blocks(n_rows: int, block: int) -> list:
+    """(start, stop) of each block of ``block`` rows (the last may be short: one extra
+    plan shape at most)."""
+    return [(s, min(s + block, n_rows)) for s in range(0, n_rows, block)]
 
 
-def _row_blocks(n_rows: int, block: int, parts: int) -> list:
-    """Per worker, the (start, stop) row blocks it owns: whole blocks of ``block`` rows
-    dealt out in contiguous runs, so only the last block of all can be short (one
-    extra plan shape at most)."""
-    starts = list(range(0, n_rows, block))
-    return [[(s, min(s + block, n_rows)) for s in starts[run]] for run in chunks(len(starts), parts)]
-
-
-def band_transfer(be, data: np.ndarray, shape: tuple, multiply, keep: tuple, workers: int) -> np.ndarray:
+def band_transfer(be, data: np.ndarray, shape: tuple, multiply, keep: tuple) -> np.ndarray:
     """Unnormalised IFFT(multiply(FFT(data zero-padded to ``shape``))), the centred
     ``keep`` window, by the band schedule (module notes).
 
     Parameters
     ----------
     be : FFTWBackend
-        Supplies aligned arrays (``empty``), single-thread plans (``plan1``, wisdom
-        saved by ``save_learnt``), the worker threads (``parallel``) and the lock
-        under which plans are made (``_lock``).
+        Supplies aligned arrays (``empty``), plans of one axis of a view (``plan_axis``,
+        wisdom saved by ``save_learnt``) and the lock held while they run (``_lock``).
     data : ndarray, shape (ny, nx)
         The field samples (not modified).
     shape, keep : tuple of int
@@ -70,55 +63,36 @@ def band_transfer(be, data: np.ndarray, shape: tuple, multiply, keep: tuple, wor
     multiply : callable with ``rows(block, start)``
         Multiplies rows ``start .. start + len(block)`` of the spectrum (FFT order),
         given in ``block``, in place by the transfer function.
-    workers : int
-        Threads sharing each pass (1: all in the calling thread).
     """
     from ._fft import _centre
 
     (py, px), (ny, nx), dtype = shape, data.shape, data.dtype
     rows, cols = _centre(shape, data.shape)
     krows, kcols = _centre(shape, keep)
-    workers = max(1, min(workers, nx, keep[1], -(-py // 2)))
-    block = max(1, min(py, BLOCK_BYTES // (px * dtype.itemsize)))
+    block = max(1, min(py, be.threads * BLOCK_BYTES // (px * dtype.itemsize)))
     band = be.empty((py, nx), dtype)
     kband = band if kcols == cols else be.empty((py, keep[1]), dtype)
-    out = be.empty(keep, dtype)
-    cpart, kpart = chunks(nx, workers), chunks(keep[1], workers)
-    blocks = _row_blocks(py, block, workers)
-    scratch = [be.empty((block, px), dtype) for _ in range(workers)]
-    with be._lock:  # plans made here, one set per worker, held until done; the workers only execute
-        col_f = [be.plan1(band, (slice(None), c), 0, "FFTW_FORWARD", t, shape) for t, c in enumerate(cpart)]
-        col_b = [be.plan1(kband, (slice(None), c), 0, "FFTW_BACKWARD", t, shape) for t, c in enumerate(kpart)]
-        row_plans = [{k: tuple(be.plan1(s, (slice(0, k), slice(None)), 1, d, t, shape)
-                                   for d in ("FFTW_FORWARD", "FFTW_BACKWARD"))
-                      for k in {b - a for a, b in blocks[t]}} for t, s in enumerate(scratch)]
+    scratch = be.empty((block, px), dtype)
+    blocks = _row_blocks(py, block)
+    with be._lock:  # the cached plans are pointed at this step's arrays until it is done
+        col_f = be.plan_axis(band, (slice(None), slice(None)), 0, "FFTW_FORWARD", shape)
+        col_b = be.plan_axis(kband, (slice(None), slice(None)), 0, "FFTW_BACKWARD", shape)
+        row_plans = {k: tuple(be.plan_axis(scratch, (slice(0, k), slice(None)), 1, d, shape)
+                              for d in ("FFTW_FORWARD", "FFTW_BACKWARD")) for k in {b - a for a, b in blocks}}
         be.save_learnt()
-
-        def columns_forward(t):
-            c = cpart[t]
-            band[:rows.start, c] = 0
-            band[rows.stop:, c] = 0
-            band[rows, c] = data[:, c]
-            col_f[t].execute()
-
-        def rows_through(t):
-            s = scratch[t]
-            for a, b in blocks[t]:
-                v = s[:b - a]
-                v[:, :cols.start] = 0
-                v[:, cols.stop:] = 0
-                v[:, cols] = band[a:b]
-                fwd, inv = row_plans[t][b - a]
-                fwd.execute()
-                multiply.rows(v, a)
-                inv.execute()
-                kband[a:b] = v[:, kcols]
-
-        def columns_back(t):
-            c = kpart[t]
-            col_b[t].execute()
-            out[:, c] = kband[krows, c]
-
-        for phase in (columns_forward, rows_through, columns_back):
-            be.parallel(phase, workers)
-    return out
+        band[:rows.start] = 0
+        band[rows.stop:] = 0
+        band[rows] = data
+        col_f.execute()
+        for a, b in blocks:
+            v = scratch[:b - a]
+            v[:, :cols.start] = 0
+            v[:, cols.stop:] = 0
+            v[:, cols] = band[a:b]
+            fwd, inv = row_plans[b - a]
+            fwd.execute()
+            multiply.rows(v, a)
+            inv.execute()
+            kband[a:b] = v[:, kcols]
+        col_b.execute()
+    return kband[krows].copy() if keep[0] < py else kband

@@ -10,7 +10,7 @@ keep)``, the whole FFT → transfer function → inverse FFT of a propagation st
   persisted in the user cache directory), threads = available cores, complex64 and
   complex128. Plans are built once per (shape, strides, dtype, direction, alignment)
   from that wisdom and kept, so a step pays no per-call planning; a zero-padded step
-  runs on a column band, its passes shared by worker threads with single-thread plans
+  runs on a column band, its row transforms and multiply in cache-sized blocks
   (:mod:`waveoptics._band`, :meth:`FFTWBackend.transfer`).
 - :class:`ScipyBackend` — ``scipy.fft`` with ``workers`` = available cores; the fallback
   when pyfftw is missing.
@@ -293,9 +293,6 @@ class PlanningNotice(UserWarning):
 # FFTW_MEASURE planning of a 2-D transform takes ~1 s from about 512 x 1024 samples up
 # (9.8 s for the four transforms of a first 2048² step on 2 loaded cores).
 _NOTICE_ELEMENTS = 1 << 19
-# A padded step of fewer samples than this runs its band passes in the calling thread
-# (starting worker threads costs ~0.1 ms a pass).
-_BAND_PARALLEL_ELEMENTS = 1 << 16
 
 
 def _centre(big, small) -> tuple:
@@ -388,8 +385,6 @@ class FFTWBackend:
         self._plans: dict = {}
         self._lock = threading.RLock()
         self._unsaved = False
-        self._executor_lock = threading.Lock()
-        self._pool_threads = None  # (pid, ThreadPoolExecutor, workers) once a padded step ran
         self._pool = _BufferPool(lambda shape, dtype: pyfftw.empty_aligned(shape, dtype=dtype))
         if wisdom:
             self._load_wisdom()
@@ -507,8 +502,7 @@ class FFTWBackend:
         multiply that also has ``rows(block, start)`` (rows ``start ..`` of the spectrum,
         in place) lets a padded step run on a column band (:mod:`waveoptics._band`:
         nx + kx column transforms, the row transforms and the multiply in cache-sized
-        blocks, on :attr:`threads` workers; measured 0.74-0.92x the padded FFT pair at
-        N = 2048, 2x padding). Without it a padded step is pruned on the whole padded
+        blocks; measured 0.84-0.95x the padded FFT pair at N = 2048, 2x padding). Without it a padded step is pruned on the whole padded
         array: the forward row pass only on the rows that hold ``data``, the inverse
         row pass only on the rows of ``keep``. An unpadded step is the out-of-place
         2-D FFT, the multiply and the in-place inverse. Results equal the unpruned
@@ -520,8 +514,7 @@ class FFTWBackend:
         if hasattr(multiply, "rows"):
             from ._band import band_transfer
 
-            workers = self.threads if shape[0] * shape[1] >= _BAND_PARALLEL_ELEMENTS else 1
-            return band_transfer(self, data, shape, multiply, keep, workers)
+            return band_transfer(self, data, shape, multiply, keep)
         buf = self.empty(shape, data.dtype)
         rows, cols = _centre(shape, data.shape)
         buf[:rows.start] = 0
@@ -539,23 +532,22 @@ class FFTWBackend:
         self._execute(kept, kept, (-1,), "FFTW_BACKWARD", shape)
         return buf if keep == shape else kept[:, kcols].copy()
 
-    def plan1(self, base: np.ndarray, index: tuple, axis: int, direction: str, worker: int, size=None):
-        """A single-thread in-place plan along ``axis`` of the view ``base[index]``,
-        pointed at that view; kept per (layout, ``worker``), so each worker thread has
-        its own plan object. Learnt, when the wisdom lacks it, on a scratch array of
-        ``base``'s shape viewed the same way (same strides and alignment; FFTW_MEASURE
-        overwrites what it plans on). Call with :attr:`_lock` held; ``size``: the 2-D
-        size a planning notice names."""
+    def plan_axis(self, base: np.ndarray, index: tuple, axis: int, direction: str, size=None):
+        """An in-place plan along ``axis`` of the view ``base[index]`` (:attr:`threads`
+        threads), pointed at that view; kept per layout. Learnt, when the wisdom lacks it,
+        on a scratch array of ``base``'s shape viewed the same way (same strides and
+        alignment; FFTW_MEASURE overwrites what it plans on). Call with :attr:`_lock`
+        held; ``size``: the 2-D size a planning notice names."""
         view = base[index]
         aligned = self._pyfftw.is_byte_aligned(view)
-        key = ("plan1", view.shape, view.strides, view.dtype.str, axis, direction, aligned, worker)
+        key = ("axis", view.shape, view.strides, view.dtype.str, axis, direction, aligned)
         plan = self._plans.get(key)
         if plan is not None:
             plan.update_arrays(view, view)
             return plan
         flags = (self.effort, "FFTW_DESTROY_INPUT")
         build = lambda a, fl: self._pyfftw.FFTW(a, a, axes=(axis,), direction=direction,  # noqa: E731
-                                                threads=1, flags=fl)
+                                                threads=self.threads, flags=fl)
         try:
             plan = build(view, flags + ("FFTW_WISDOM_ONLY",))
         except RuntimeError:
@@ -570,42 +562,10 @@ class FFTWBackend:
         return plan
 
     def save_learnt(self) -> None:
-        """Save the wisdom if :meth:`plan1` learnt plans since the last save."""
+        """Save the wisdom if :meth:`plan_axis` learnt plans since the last save."""
         if self._unsaved and self._wisdom:
             self._save_wisdom()
         self._unsaved = False
-
-    def parallel(self, fn, workers: int) -> None:
-        """``fn(t)`` for t in range(workers): t = 0 in the calling thread, the others on
-        this backend's worker threads; returns when all have finished (also when one
-        raised: the first error is then raised)."""
-        if workers <= 1:
-            fn(0)
-            return
-        futures = [self._executor(workers - 1).submit(fn, t) for t in range(1, workers)]
-        error = None
-        try:
-            fn(0)
-        except BaseException as e:  # noqa: BLE001 - re-raised once the workers are done
-            error = e
-        for f in futures:
-            try:
-                f.result()
-            except BaseException as e:  # noqa: BLE001
-                error = error or e
-        if error is not None:
-            raise error
-
-    def _executor(self, n: int):
-        """The worker threads (created on first use, again in a forked child, which
-        inherits the object but not its threads)."""
-        pid = os.getpid()
-        with self._executor_lock:
-            if self._pool_threads is None or self._pool_threads[0] != pid or self._pool_threads[2] < n:
-                from concurrent.futures import ThreadPoolExecutor
-
-                self._pool_threads = (pid, ThreadPoolExecutor(n, thread_name_prefix="waveoptics-fft"), n)
-            return self._pool_threads[1]
 
     def forget_wisdom(self) -> None:
         """Discard every plan this process knows (FFTW's wisdom, loaded or learnt, and

@@ -89,13 +89,13 @@ class _RowsOf:
 
 @settings(max_examples=40, deadline=None, derandomize=True)
 @given(ny=st.integers(2, 41), nx=st.integers(2, 41), py_extra=st.integers(0, 40), px_extra=st.integers(0, 40),
-       ky=st.integers(1, 81), kx=st.integers(1, 81), workers=st.integers(1, 3), block_bytes=st.sampled_from([64, 4096, 1 << 19]),
+       ky=st.integers(1, 81), kx=st.integers(1, 81), block_bytes=st.sampled_from([64, 4096, 1 << 19]),
        single=st.booleans())
-def test_band_schedule_equals_whole_padded_transforms(ny, nx, py_extra, px_extra, ky, kx, workers, block_bytes, single):
+def test_band_schedule_equals_whole_padded_transforms(ny, nx, py_extra, px_extra, ky, kx, block_bytes, single):
     """The band schedule of a padded step (:mod:`waveoptics._band`) against numpy's whole
     padded FFTs with the same H: any data shape (odd, even, not square), padding, output
-    window (smaller or larger than the data), worker count and row-block size (short
-    last blocks, one row per block). Tolerance: rounding of two length-≤81 FFT passes per
+    window (smaller or larger than the data) and row-block size (short last blocks, one
+    row per block). Tolerance: rounding of two length-≤81 FFT passes per
     axis, ~1e-15 (complex128) / ~1e-7 (complex64) of the peak, times a margin of 10."""
     from unittest import mock
 
@@ -109,7 +109,7 @@ def test_band_schedule_equals_whole_padded_transforms(ny, nx, py_extra, px_extra
     h = np.exp(1j * r.uniform(0, 2 * np.pi, shape)).astype(dtype)
     be = FFTWBackend(effort="FFTW_ESTIMATE", wisdom=False)
     with mock.patch.object(_band, "BLOCK_BYTES", block_bytes):
-        got = _band.band_transfer(be, data.copy(), shape, _RowsOf(h), keep, workers)
+        got = _band.band_transfer(be, data.copy(), shape, _RowsOf(h), keep)
     ref = _whole_padded(data, shape, h, keep)
     assert got.shape == keep and got.dtype == dtype
     np.testing.assert_allclose(got, ref, rtol=0, atol=tol * np.abs(ref).max())
@@ -117,11 +117,11 @@ def test_band_schedule_equals_whole_padded_transforms(ny, nx, py_extra, px_extra
 
 @pytest.mark.parametrize("n, pad, n_out", [(130, 2, None), (129, 2, 200), (96, 3, 61)])
 @pytest.mark.parametrize("propagator", ["angular_spectrum", "fresnel_tf"])
-def test_threaded_padded_steps_equal_scipy_whole_transforms(n, pad, n_out, propagator, rng):
-    """Padded steps big enough for the band schedule's worker threads (>= 2^16 padded
-    samples; 2 workers) equal scipy.fft's whole padded transforms (the ScipyBackend path)
-    to rounding, with the real transfer functions (half-stored ASM, separable Fresnel),
-    twice (cached plans re-pointed at new buffers)."""
+def test_padded_steps_on_two_fftw_threads_equal_scipy_whole_transforms(n, pad, n_out, propagator, rng):
+    """Padded steps (the band schedule, FFTW on 2 threads, several row blocks) equal
+    scipy.fft's whole padded transforms (the ScipyBackend path) to rounding, with the
+    real transfer functions (half-stored ASM, separable Fresnel), twice (cached plans
+    re-pointed at new buffers)."""
     from waveoptics.propagators import fresnel_tf
 
     g = Grid(n, 2e-5)
@@ -156,8 +156,8 @@ def test_half_tf_rows_match_the_whole_multiply():
 
 def test_concurrent_padded_steps_on_one_backend_equal_serial_ones(rng):
     """Two threads running padded steps on one backend at once (a threaded Dask worker)
-    get the serial results exactly: the band schedule's cached per-worker plans are
-    held by one step at a time."""
+    get the serial results exactly: the band schedule's cached plans are held by one
+    step at a time."""
     import threading
 
     be = FFTWBackend(effort="FFTW_ESTIMATE", wisdom=False, threads=2)
