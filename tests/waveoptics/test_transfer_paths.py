@@ -176,3 +176,20 @@ def test_concurrent_padded_steps_on_one_backend_equal_serial_ones(rng):
         t.join()
     for a, b in zip(got, serial):
         np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("dtype", [np.complex128, np.complex64])
+def test_plan_ahead_covers_every_transform_of_a_padded_step(dtype, tmp_path, monkeypatch, rng):
+    """After ``plan_ahead(n, pad=2)`` (what `lightsail wisdom` runs) a new process's
+    backend, loading that wisdom, plans nothing for a 2x padded step of that size: every
+    band-schedule plan (column passes, row blocks) is in the wisdom."""
+    from waveoptics._fft import plan_ahead
+
+    monkeypatch.setenv("LIGHTSAIL_CACHE_DIR", str(tmp_path))
+    plan_ahead(48, dtype, 2, backend=FFTWBackend())
+    fresh = FFTWBackend()  # reads the wisdom file, as a second process would
+    learnt = []
+    monkeypatch.setattr(fresh, "_notice", lambda *a: learnt.append(a))
+    f = Field(rng.standard_normal((48, 48)).astype(dtype), Grid(48, 1e-5), 1.064e-6)
+    angular_spectrum(f, 0.01, pad=2, backend=fresh)
+    assert learnt == []
