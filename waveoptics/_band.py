@@ -95,4 +95,8 @@ def band_transfer(be, data: np.ndarray, shape: tuple, multiply, keep: tuple) -> 
             inv.execute()
             kband[a:b] = v[:, kcols]
         col_b.execute()
-    return kband[krows].copy() if keep[0] < py else kband
+    if keep[0] == py:
+        return kband
+    out = be.empty(keep, dtype)  # from the buffer pool: no fresh pages to fault in, unlike a copy
+    out[...] = kband[krows]
+    return out
