@@ -68,6 +68,7 @@ def fft_pair(n: int, dtype="complex128", threads: int | None = None):
     def pair():
         fwd.execute()
         bwd.execute()
+    pair.forward = fwd.execute  # the floor's in-place forward alone (information rows)
     return pair
 
 

@@ -8,11 +8,13 @@ measured with its goal, met/missed and the load average:
 - unpadded ``angular_spectrum`` at N = 1024 and 2048 (quick: 256, 512), complex128 and
   complex64, against a bare pyfftw forward + inverse in-place FFT pair of the same size
   and dtype (FFTW_MEASURE, same threads, planned afresh in this run:
-  :func:`validation.benchmarks._timing.fft_pair`): goal <= 1.10x; beside it
-  ``multiply_pass_x_pair``, the transfer-function multiply alone (one read-write pass
-  over the spectrum plus the half TF), what a step adds to the pair in memory traffic;
+  :func:`validation.benchmarks._timing.fft_pair`): goal <= 1.10x; beside it what a
+  step adds to the pair: ``multiply_pass_x_pair``, the transfer-function multiply alone
+  (one read-write pass over the spectrum plus the half TF, on one core), and
+  ``input_kept_x_pair``, the step's out-of-place forward FFT (the input field is kept)
+  less the floor's in-place one (writing to other memory than it reads);
 - 2x zero-padded step at N = 2048 (quick: 512) against the padded (2N) FFT pair, its real
-  floor: goal <= 1.15x;
+  floor: goal <= 1.15x (the step runs on a column band: :mod:`waveoptics._band`);
 - the first step in a second process with the wisdom persisted, N = 2048 (quick: 512),
   against a warm step in that same process: goal <= 2x (the median of
   :data:`FIRST_STEP_PROCESSES` fresh processes, the range beside it: a single first
@@ -23,8 +25,8 @@ measured with its goal, met/missed and the load average:
   (prysm, LightPipes, POPPY, hcipy) when installed (``pip install .[peers]``).
 
 Run: ``python -m validation.benchmarks.bench_propagation [--quick]`` (quick ~7 s,
-full ~70 s at load ~1, 50 s of it planning the floors afresh; a first full run also
-plans the step's 4096² transforms: ~2 min more).
+full ~80 s at load ~1, 50 s of it planning the floors afresh; ~5 s more with the peers;
+a first full run also plans the steps' transforms: ~25 s more).
 """
 
 import argparse
@@ -148,13 +150,16 @@ def _step_rows(backend, sizes, repeat: int) -> list:
     for n in sizes:
         for dtype in (np.complex128, np.complex64):
             f = _field(n, dtype)
-            best = interleaved({"pair": fft_pair(n, dtype, backend.threads),
-                                "step": lambda: angular_spectrum(f, 1.0, backend=backend),
-                                "multiply": _multiply_pass(backend, n, dtype)}, repeat)
+            pair, spectrum = fft_pair(n, dtype, backend.threads), backend.empty((n, n), dtype)
+            best = interleaved({"pair": pair, "step": lambda: angular_spectrum(f, 1.0, backend=backend),
+                                "multiply": _multiply_pass(backend, n, dtype),
+                                "forward": lambda: backend.fft2_into(f.data, spectrum),
+                                "floor_forward": pair.forward}, repeat)
             rows.append(report(goal_row(f"unpadded TF step N={n} {np.dtype(dtype).name} / {np.dtype(dtype).name} "
                                         "FFT pair", best["step"], best["step"] / best["pair"], 1.10, "x pair",
                                         fft_pair_seconds=best["pair"],
-                                        multiply_pass_x_pair=best["multiply"] / best["pair"])))
+                                        multiply_pass_x_pair=best["multiply"] / best["pair"],
+                                        input_kept_x_pair=(best["forward"] - best["floor_forward"]) / best["pair"])))
             if dtype is np.complex128:
                 for peer, fn in _peer_steps(n, f, 1.0, rows).items():
                     try:
