@@ -25,7 +25,7 @@ measured with its goal, met/missed and the load average:
   (prysm, LightPipes, POPPY, hcipy) when installed (``pip install .[peers]``).
 
 Run: ``python -m validation.benchmarks.bench_propagation [--quick]`` (quick ~7 s,
-full ~80 s at load ~1, 50 s of it planning the floors afresh; ~5 s more with the peers;
+full ~90 s at load ~1, ~100 s with the peers, 50 s of it planning the floors afresh;
 a first full run also plans the steps' transforms: ~25 s more).
 """
 
