@@ -61,6 +61,10 @@ __all__ = ["FFTWBackend", "ScipyBackend", "PlanningNotice", "get_backend", "use_
 _current = contextvars.ContextVar("waveoptics_fft_backend", default=None)
 _defaults: dict = {}
 _defaults_lock = threading.Lock()
+_planner_lock = threading.RLock()
+"""Held around every call into FFTW's planner and wisdom (plan, import, export, forget):
+FFTW's planner state is global to the process and pyfftw locks only plan creation, so
+one backend forgetting wisdom while another plans killed the process (SIGFPE)."""
 
 
 def _cpu_count() -> int:
@@ -403,6 +407,11 @@ class FFTWBackend:
             self._plans.clear()
         self._pool.clear()
 
+    def _fftw(self, *args, **kwargs):
+        """``pyfftw.FFTW(...)`` under the process-wide planner lock."""
+        with _planner_lock:
+            return self._pyfftw.FFTW(*args, **kwargs)
+
     def _flags(self, in_place: bool) -> tuple:
         return (self.effort, "FFTW_DESTROY_INPUT") if in_place else (self.effort,)
 
@@ -429,8 +438,7 @@ class FFTWBackend:
         self._notice(size or shape, dtype)
         a = self._pyfftw.empty_aligned(shape, dtype=dtype)
         b = a if in_place else self._pyfftw.empty_aligned(shape, dtype=dtype)
-        self._pyfftw.FFTW(a, b, axes=axes, direction=direction, flags=self._flags(in_place),
-                          threads=self.threads)
+        self._fftw(a, b, axes=axes, direction=direction, flags=self._flags(in_place), threads=self.threads)
         self._planned.add(key)
         if self._wisdom:
             self._save_wisdom()
@@ -438,8 +446,8 @@ class FFTWBackend:
     def _new_plan(self, src, dst, axes, direction: str, in_place: bool, size=None):
         """A plan on the real arrays from wisdom (learnt first if missing)."""
         flags = self._flags(in_place) + ("FFTW_WISDOM_ONLY",)
-        build = lambda fl: self._pyfftw.FFTW(src, dst, axes=axes, direction=direction,  # noqa: E731
-                                             threads=self.threads, flags=fl)
+        build = lambda fl: self._fftw(src, dst, axes=axes, direction=direction,  # noqa: E731
+                                      threads=self.threads, flags=fl)
         try:
             return build(flags)
         except RuntimeError:
@@ -511,7 +519,7 @@ class FFTWBackend:
         shape, keep = tuple(shape), tuple(keep)
         if shape == data.shape or data.ndim != 2:
             return _transfer_full(self, data, shape, multiply, keep)
-        if hasattr(multiply, "rows"):
+        if callable(getattr(multiply, "rows", None)):
             from ._band import band_transfer
 
             return band_transfer(self, data, shape, multiply, keep)
@@ -546,8 +554,8 @@ class FFTWBackend:
             plan.update_arrays(view, view)
             return plan
         flags = (self.effort, "FFTW_DESTROY_INPUT")
-        build = lambda a, fl: self._pyfftw.FFTW(a, a, axes=(axis,), direction=direction,  # noqa: E731
-                                                threads=self.threads, flags=fl)
+        build = lambda a, fl: self._fftw(a, a, axes=(axis,), direction=direction,  # noqa: E731
+                                         threads=self.threads, flags=fl)
         try:
             plan = build(view, flags + ("FFTW_WISDOM_ONLY",))
         except RuntimeError:
@@ -573,7 +581,7 @@ class FFTWBackend:
         file then keeps only what is measured from here on (``lightsail wisdom
         --replan``: a plan measured while the machine was busy stays slow; one stored
         2048² complex128 inverse ran at twice its forward's time)."""
-        with self._lock:
+        with self._lock, _planner_lock:
             self._pyfftw.forget_wisdom()
             self._plans.clear()
             self._planned.clear()
@@ -583,14 +591,17 @@ class FFTWBackend:
         warning (it is rewritten after the next new plan)."""
         path = wisdom_path()
         try:
-            texts = _read_wisdom(path, _headers(self._pyfftw.export_wisdom()))
-            if texts is not None and not all(self._pyfftw.import_wisdom(texts)):
+            with _planner_lock:
+                texts = _read_wisdom(path, _headers(self._pyfftw.export_wisdom()))
+                imported = texts is None or all(self._pyfftw.import_wisdom(texts))
+            if not imported:
                 raise _WisdomError("FFTW rejected it (another FFTW build or unknown solvers)")
         except _WisdomError as e:
             warnings.warn(f"ignoring the FFTW wisdom file {path}: {e}; it will be rebuilt", stacklevel=2)
 
     def _save_wisdom(self) -> None:
-        texts = self._pyfftw.export_wisdom()
+        with _planner_lock:
+            texts = self._pyfftw.export_wisdom()
         try:  # write only what _load_wisdom accepts (an unknown FFTW text format is not kept)
             for text, header in zip(texts, _headers(texts)):
                 _check_fftw_text(text.decode("ascii"), header)

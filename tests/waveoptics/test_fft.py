@@ -385,3 +385,44 @@ def test_skipped_pyfftw_interfaces_stay_readable_as_attributes(tmp_path):
     out = _run(_INTERFACES, tmp_path)
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == ["False", "False", "True", "True", "False"]
+
+
+_FORGET_WHILE_PLANNING = """
+import threading
+import numpy as np
+from waveoptics._fft import FFTWBackend
+a, b = FFTWBackend(wisdom=False), FFTWBackend(wisdom=False)  # FFTW_MEASURE: planning takes a while
+done = threading.Event()
+
+def forget():
+    while not done.is_set():
+        a.forget_wisdom()
+
+t = threading.Thread(target=forget)
+t.start()
+try:
+    for n in range(8, 48):
+        b.release_buffers()
+        x = b.empty((n, n + 1), "complex128")
+        x[...] = 1.0
+        b.fft2(x)
+        assert abs(x[0, 0] - n * (n + 1)) < 1e-9
+finally:
+    done.set()
+    t.join()
+print("ok")
+"""
+
+
+def test_one_backend_forgetting_wisdom_while_another_plans_does_not_crash_the_process():
+    """FFTW's planner and wisdom are process-global and pyfftw locks only plan creation:
+    without the module's planner lock, ``forget_wisdom`` on one backend while another
+    plans killed the interpreter (SIGFPE, 3 runs of 3). Run in a child process so a
+    crash is a failed assertion, not a dead test session."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    out = subprocess.run([sys.executable, "-c", _FORGET_WHILE_PLANNING], capture_output=True, text=True,
+                         cwd=Path(__file__).resolve().parents[2], timeout=300)
+    assert out.returncode == 0 and out.stdout.strip() == "ok", (out.returncode, out.stderr[-400:])

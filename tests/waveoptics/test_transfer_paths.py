@@ -65,13 +65,14 @@ def test_square_grid_transfer_function_from_its_upper_triangle_matches_direct_ev
 
 def _whole_padded(data, shape, h, keep):
     """The reference: zero-pad to ``shape``, numpy's full FFT, times H, full inverse FFT
-    (unnormalised), the centred ``keep`` window."""
+    (unnormalised); (the centred ``keep`` window, the peak of the whole output: the
+    scale of the rounding error anywhere in it)."""
     from waveoptics._fft import _centre
 
     a = np.zeros(shape, complex)
     a[_centre(shape, data.shape)] = data
     out = np.fft.ifft2(np.fft.fft2(a) * h) * (shape[0] * shape[1])
-    return out[_centre(shape, keep)]
+    return out[_centre(shape, keep)], np.abs(out).max()
 
 
 class _RowsOf:
@@ -107,12 +108,12 @@ def test_band_schedule_equals_whole_padded_transforms(ny, nx, py_extra, px_extra
     r = np.random.default_rng(ny * 1000 + nx)
     data = (r.standard_normal((ny, nx)) + 1j * r.standard_normal((ny, nx))).astype(dtype)
     h = np.exp(1j * r.uniform(0, 2 * np.pi, shape)).astype(dtype)
-    be = FFTWBackend(effort="FFTW_ESTIMATE", wisdom=False)
+    be = FFTWBackend(effort="FFTW_ESTIMATE", wisdom=False, threads=1)  # block rows = BLOCK_BYTES / row bytes
     with mock.patch.object(_band, "BLOCK_BYTES", block_bytes):
         got = _band.band_transfer(be, data.copy(), shape, _RowsOf(h), keep)
-    ref = _whole_padded(data, shape, h, keep)
+    ref, peak = _whole_padded(data, shape, h, keep)
     assert got.shape == keep and got.dtype == dtype
-    np.testing.assert_allclose(got, ref, rtol=0, atol=tol * np.abs(ref).max())
+    np.testing.assert_allclose(got, ref, rtol=0, atol=tol * peak)
 
 
 @pytest.mark.parametrize("n, pad, n_out", [(130, 2, None), (129, 2, 200), (96, 3, 61)])
@@ -139,14 +140,15 @@ def test_padded_steps_on_two_fftw_threads_equal_scipy_whole_transforms(n, pad, n
 
 
 def test_half_tf_rows_match_the_whole_multiply():
-    """_HalfTF.rows on any row block equals the same rows of the whole multiply (rows
-    n/2 + 1 .. n - 1 read mirrored), for even and odd n."""
+    """_HalfTF.rows on any row block equals the same rows of H built independently from
+    its stored half: row i is stored row min(i, n - i) (fy(n - i) = -fy(i) in FFT
+    order), for even and odd n."""
     from waveoptics.propagators import _HalfTF
 
     for n in (8, 9):
         half = _build_asm((n, 7), np.complex128, 1e-4, 0.3, 1.064e-6, 1.0, False)
-        whole = np.ones((n, 7), complex)
-        _HalfTF(half, n)(whole)
+        assert half.shape[0] == n // 2 + 1
+        whole = np.array([half[min(i, n - i)] for i in range(n)])
         for start in range(n):
             for stop in range(start + 1, n + 1):
                 block = np.ones((stop - start, 7), complex)
@@ -163,33 +165,54 @@ def test_concurrent_padded_steps_on_one_backend_equal_serial_ones(rng):
     be = FFTWBackend(effort="FFTW_ESTIMATE", wisdom=False, threads=2)
     fields = [Field(rng.standard_normal((128, 128)) + 0j, Grid(128, 2e-5), 1.064e-6) for _ in range(2)]
     serial = [angular_spectrum(f, 0.02, pad=2, backend=be).data for f in fields]
-    got = [None, None]
+    got = [[], []]
 
     def run(i):
         for _ in range(5):
-            got[i] = angular_spectrum(fields[i], 0.02, pad=2, backend=be).data
+            got[i].append(angular_spectrum(fields[i], 0.02, pad=2, backend=be).data)
 
     threads = [threading.Thread(target=run, args=(i,)) for i in range(2)]
     for t in threads:
         t.start()
     for t in threads:
         t.join()
-    for a, b in zip(got, serial):
-        np.testing.assert_array_equal(a, b)
+    for results, b in zip(got, serial):
+        assert len(results) == 5
+        for a in results:
+            np.testing.assert_array_equal(a, b)
 
 
-@pytest.mark.parametrize("dtype", [np.complex128, np.complex64])
-def test_plan_ahead_covers_every_transform_of_a_padded_step(dtype, tmp_path, monkeypatch, rng):
-    """After ``plan_ahead(n, pad=2)`` (what `lightsail wisdom` runs) a new process's
-    backend, loading that wisdom, plans nothing for a 2x padded step of that size: every
-    band-schedule plan (column passes, row blocks) is in the wisdom."""
-    from waveoptics._fft import plan_ahead
+_FRESH_PADDED_STEP = """
+import sys
+import numpy as np
+from waveoptics import Field, Grid
+from waveoptics._fft import FFTWBackend
+from waveoptics.propagators import angular_spectrum
+be = FFTWBackend()  # reads the wisdom file
+learnt = []
+be._notice = lambda *a: learnt.append(a)
+f = Field(np.ones((48, 48), sys.argv[1]), Grid(48, 1e-5), 1.064e-6)
+angular_spectrum(f, 0.01, pad=2, backend=be)
+print(len(learnt))
+"""
 
-    monkeypatch.setenv("LIGHTSAIL_CACHE_DIR", str(tmp_path))
-    plan_ahead(48, dtype, 2, backend=FFTWBackend())
-    fresh = FFTWBackend()  # reads the wisdom file, as a second process would
-    learnt = []
-    monkeypatch.setattr(fresh, "_notice", lambda *a: learnt.append(a))
-    f = Field(rng.standard_normal((48, 48)).astype(dtype), Grid(48, 1e-5), 1.064e-6)
-    angular_spectrum(f, 0.01, pad=2, backend=fresh)
-    assert learnt == []
+
+@pytest.mark.parametrize("dtype", ["complex128", "complex64"])
+def test_plan_ahead_covers_every_transform_of_a_padded_step(dtype, tmp_path):
+    """After ``plan_ahead(n, pad=2)`` (what `lightsail wisdom` runs) has written the
+    wisdom file, a second process plans nothing for a 2x padded step of that size: every
+    band-schedule plan (column passes, row blocks) is in the file."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    env = dict(os.environ, LIGHTSAIL_CACHE_DIR=str(tmp_path))
+    root = Path(__file__).resolve().parents[2]
+    code = f"from waveoptics._fft import plan_ahead; plan_ahead(48, {dtype!r}, 2)"
+    subprocess.run([sys.executable, "-c", code], check=True, env=env, cwd=root, timeout=120)
+    assert (tmp_path / "fftw-wisdom.json").is_file()
+    out = subprocess.run([sys.executable, "-c", _FRESH_PADDED_STEP, dtype], capture_output=True, text=True,
+                         env=env, cwd=root, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "0"
