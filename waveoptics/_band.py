@@ -19,7 +19,7 @@ last. So the step is three passes, none of them over the whole padded array:
 That is nx + kx column transforms instead of the 2·Px of a padded FFT pair, one pass
 over a band instead of two multiply/transform passes over the padded array, and the
 transfer-function multiply done in cache (measured at N = 2048, 2x padding, 2 cores:
-0.84-0.95x the 4096² FFT pair, against 1.07-1.35x for the pruned whole-array schedule
+0.81-1.05x the 4096² FFT pair in four runs, against 1.07-1.35x for the pruned whole-array schedule
 it replaces; peak memory: the band, not the padded array).
 
 The FFTs run on FFTW's own threads (the backend's :attr:`threads`); the copies and the
