@@ -510,9 +510,10 @@ class FFTWBackend:
         multiply that also has ``rows(block, start)`` (rows ``start ..`` of the spectrum,
         in place) lets a padded step run on a column band (:mod:`waveoptics._band`:
         nx + kx column transforms, the row transforms and the multiply in cache-sized
-        blocks; measured 0.81-1.05x the padded FFT pair at N = 2048, 2x padding). Without it a padded step is pruned on the whole padded
-        array: the forward row pass only on the rows that hold ``data``, the inverse
-        row pass only on the rows of ``keep``. An unpadded step is the out-of-place
+        blocks; measured 0.81-1.05x the padded FFT pair at N = 2048, 2x padding).
+        Without it a padded step is pruned on the whole padded array: the forward row
+        pass only on the rows that hold ``data``, the inverse row pass only on the rows
+        of ``keep``. An unpadded step is the out-of-place
         2-D FFT, the multiply and the in-place inverse. Results equal the unpruned
         transforms within rounding.
         """
