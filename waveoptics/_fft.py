@@ -513,9 +513,8 @@ class FFTWBackend:
         blocks; measured 0.81-1.05x the padded FFT pair at N = 2048, 2x padding).
         Without it a padded step is pruned on the whole padded array: the forward row
         pass only on the rows that hold ``data``, the inverse row pass only on the rows
-        of ``keep``. An unpadded step is the out-of-place
-        2-D FFT, the multiply and the in-place inverse. Results equal the unpruned
-        transforms within rounding.
+        of ``keep``. An unpadded step is the out-of-place 2-D FFT, the multiply and the
+        in-place inverse. Results equal the unpruned transforms within rounding.
         """
         shape, keep = tuple(shape), tuple(keep)
         if shape == data.shape or data.ndim != 2:

@@ -129,9 +129,8 @@ def _transfer_step(field: Field, z: float, pad: int, backend, tf_factory, n_out=
     ``tf_factory(shape, dx, z_e, scale)`` returns a function that multiplies a
     spectrum (FFT order) in place by the transfer function times ``scale``, and whose
     ``rows(block, start)`` does the same to rows ``start ..`` of it (a padded step's
-    row blocks: :mod:`waveoptics._band`). The
-    output keeps the central ``n_out`` samples of the padded window (default: the
-    input's shape).
+    row blocks: :mod:`waveoptics._band`). The output keeps the central ``n_out``
+    samples of the padded window (default: the input's shape).
     """
     z_e, m, c_out = _rescaled(field, z)
     shape = _pad_shape(field.grid.shape, pad)
