@@ -53,8 +53,8 @@ def band_transfer(be, data: np.ndarray, shape: tuple, multiply, keep: tuple) -> 
     Parameters
     ----------
     be : FFTWBackend
-        Supplies aligned arrays (``empty``), plans of one axis of a view (``plan_axis``,
-        wisdom saved by ``save_learnt``) and the lock held while they run (``_lock``).
+        Supplies aligned arrays (``empty``), its cached FFTW plans (``plan``) and the
+        lock held while they run (``_lock``).
     data : ndarray, shape (ny, nx)
         The field samples (not modified).
     shape, keep : tuple of int
@@ -66,7 +66,7 @@ def band_transfer(be, data: np.ndarray, shape: tuple, multiply, keep: tuple) -> 
     """
     from ._fft import _centre
 
-    (py, px), (ny, nx), dtype = shape, data.shape, data.dtype
+    (py, px), nx, dtype = shape, data.shape[1], data.dtype
     rows, cols = _centre(shape, data.shape)
     krows, kcols = _centre(shape, keep)
     block = max(1, min(py, be.threads * BLOCK_BYTES // (px * dtype.itemsize)))
@@ -74,12 +74,12 @@ def band_transfer(be, data: np.ndarray, shape: tuple, multiply, keep: tuple) -> 
     kband = band if kcols == cols else be.empty((py, keep[1]), dtype)
     scratch = be.empty((block, px), dtype)
     blocks = _row_blocks(py, block)
+    plan = lambda a, axis, direction: be.plan(a, a, (axis,), direction, shape)  # noqa: E731 - in place
     with be._lock:  # the cached plans are pointed at this step's arrays until it is done
-        col_f = be.plan_axis(band, (slice(None), slice(None)), 0, "FFTW_FORWARD", shape)
-        col_b = be.plan_axis(kband, (slice(None), slice(None)), 0, "FFTW_BACKWARD", shape)
-        row_plans = {k: tuple(be.plan_axis(scratch, (slice(0, k), slice(None)), 1, d, shape)
-                              for d in ("FFTW_FORWARD", "FFTW_BACKWARD")) for k in {b - a for a, b in blocks}}
-        be.save_learnt()
+        col_f = plan(band, 0, "FFTW_FORWARD")
+        col_b = plan(kband, 0, "FFTW_BACKWARD")
+        row_plans = {k: (plan(scratch[:k], 1, "FFTW_FORWARD"), plan(scratch[:k], 1, "FFTW_BACKWARD"))
+                     for k in {b - a for a, b in blocks}}
         band[:rows.start] = 0
         band[rows.stop:] = 0
         band[rows] = data

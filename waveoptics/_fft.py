@@ -388,7 +388,6 @@ class FFTWBackend:
         self._noticed: set = set()
         self._plans: dict = {}
         self._lock = threading.RLock()
-        self._unsaved = False
         self._pool = _BufferPool(lambda shape, dtype: pyfftw.empty_aligned(shape, dtype=dtype))
         if wisdom:
             self._load_wisdom()
@@ -457,20 +456,26 @@ class FFTWBackend:
         except RuntimeError:  # wisdom does not cover these arrays: ESTIMATE never touches data
             return build(("FFTW_ESTIMATE",) + (("FFTW_DESTROY_INPUT",) if in_place else ()))
 
-    def _execute(self, src: np.ndarray, dst: np.ndarray, axes: tuple, direction: str, size=None) -> np.ndarray:
-        """Run the cached plan of this kind of transform on ``src`` -> ``dst`` (``size``:
-        the step's 2-D size, named by a planning notice)."""
+    def plan(self, src: np.ndarray, dst: np.ndarray, axes: tuple, direction: str, size=None):
+        """The cached plan of this kind of transform (shape, strides, dtype, axes,
+        direction, in/out of place, alignment), pointed at ``src`` -> ``dst``; call with
+        :attr:`_lock` held, which keeps it pointed there until released (``size``: the
+        step's 2-D size, named by a planning notice)."""
         in_place = src is dst or (src.ctypes.data == dst.ctypes.data and src.strides == dst.strides)
         aligned = self._pyfftw.is_byte_aligned
         key = (src.shape, src.strides, dst.strides, src.dtype.str, axes, direction, in_place,
                aligned(src), aligned(dst))
+        plan = self._plans.get(key)
+        if plan is None:
+            plan = self._plans[key] = self._new_plan(src, dst, axes, direction, in_place, size)
+        else:
+            plan.update_arrays(src, dst)
+        return plan
+
+    def _execute(self, src: np.ndarray, dst: np.ndarray, axes: tuple, direction: str, size=None) -> np.ndarray:
+        """Run the cached plan of this kind of transform on ``src`` -> ``dst``."""
         with self._lock:
-            plan = self._plans.get(key)
-            if plan is None:
-                plan = self._plans[key] = self._new_plan(src, dst, axes, direction, in_place, size)
-            else:
-                plan.update_arrays(src, dst)
-            plan.execute()
+            self.plan(src, dst, axes, direction, size).execute()
         return dst
 
     def _run(self, src: np.ndarray, dst: np.ndarray, direction: str) -> np.ndarray:
@@ -539,41 +544,6 @@ class FFTWBackend:
         kept = buf[krows]
         self._execute(kept, kept, (-1,), "FFTW_BACKWARD", shape)
         return buf if keep == shape else kept[:, kcols].copy()
-
-    def plan_axis(self, base: np.ndarray, index: tuple, axis: int, direction: str, size=None):
-        """An in-place plan along ``axis`` of the view ``base[index]`` (:attr:`threads`
-        threads), pointed at that view; kept per layout. Learnt, when the wisdom lacks it,
-        on a scratch array of ``base``'s shape viewed the same way (same strides and
-        alignment; FFTW_MEASURE overwrites what it plans on). Call with :attr:`_lock`
-        held; ``size``: the 2-D size a planning notice names."""
-        view = base[index]
-        aligned = self._pyfftw.is_byte_aligned(view)
-        key = ("axis", view.shape, view.strides, view.dtype.str, axis, direction, aligned)
-        plan = self._plans.get(key)
-        if plan is not None:
-            plan.update_arrays(view, view)
-            return plan
-        flags = (self.effort, "FFTW_DESTROY_INPUT")
-        build = lambda a, fl: self._fftw(a, a, axes=(axis,), direction=direction,  # noqa: E731
-                                         threads=self.threads, flags=fl)
-        try:
-            plan = build(view, flags + ("FFTW_WISDOM_ONLY",))
-        except RuntimeError:
-            self._notice(size or base.shape, view.dtype)
-            build(self._pyfftw.empty_aligned(base.shape, dtype=base.dtype)[index], flags)
-            self._unsaved = True
-            try:
-                plan = build(view, flags + ("FFTW_WISDOM_ONLY",))
-            except RuntimeError:  # wisdom does not cover this view: ESTIMATE never touches data
-                plan = build(view, ("FFTW_ESTIMATE", "FFTW_DESTROY_INPUT"))
-        self._plans[key] = plan
-        return plan
-
-    def save_learnt(self) -> None:
-        """Save the wisdom if :meth:`plan_axis` learnt plans since the last save."""
-        if self._unsaved and self._wisdom:
-            self._save_wisdom()
-        self._unsaved = False
 
     def forget_wisdom(self) -> None:
         """Discard every plan this process knows (FFTW's wisdom, loaded or learnt, and
