@@ -170,12 +170,6 @@ def _angular_spectrum_tf(band_limit: bool):
     return factory
 
 
-def _apply_half(buf: np.ndarray, h: np.ndarray) -> None:
-    """buf *= H in place, H given by its rows 0..N/2 (:func:`_build_asm`): row N − i of H
-    is row i, read backwards (rows reversed, each row contiguous)."""
-    _HalfTF(h, buf.shape[0]).rows(buf, 0)
-
-
 class _HalfTF:
     """Multiply by a transfer function H of ``n`` rows stored as its rows 0..n/2
     (:func:`_build_asm`; row n − i is row i): the whole spectrum, or a block of rows."""
@@ -213,7 +207,7 @@ def _build_asm(shape, dtype, dx, z, wavelength, scale, band_limit) -> np.ndarray
     its blocks on two threads (the first step of a new geometry pays it); on a square
     grid fy = fx, so only the quadrant's upper triangle is evaluated and the rest is
     its transpose (with the larger blocks, measured at 2048²: 32 -> 18 ms). Only rows
-    0..N/2 are kept (:func:`_apply_half` reads row N − i as row i): half the memory of
+    0..N/2 are kept (:class:`_HalfTF` reads row N − i as row i): half the memory of
     the cached TF and half its traffic in every step's multiply.
     """
     qy, qx = shape[0] // 2 + 1, shape[1] // 2 + 1

@@ -8,7 +8,7 @@ from hypothesis import given, settings, strategies as st
 
 from waveoptics import Field, Grid
 from waveoptics._fft import FFTWBackend, ScipyBackend
-from waveoptics.propagators import _apply_half, _build_asm, angular_spectrum
+from waveoptics.propagators import _build_asm, _HalfTF, angular_spectrum
 
 
 @pytest.mark.parametrize("n, pad, n_out", [(32, 2, None), (30, 2, 40), (33, 3, 21), (32, 1, 16)])
@@ -28,7 +28,7 @@ def test_transfer_function_half_and_mirror_match_direct_evaluation():
     shape, dx, z, wl = (12, 9), 1e-4, 0.3, 1.064e-6
     half = _build_asm(shape, np.complex128, dx, z, wl, 1.0, False)  # rows 0..N/2; row N - i is row i
     h = np.ones(shape, complex)
-    _apply_half(h, half)
+    _HalfTF(half, h.shape[0])(h)
     fy, fx = np.fft.fftfreq(shape[0], dx)[:, None], np.fft.fftfreq(shape[1], dx)[None, :]
     s = (wl * fx) ** 2 + (wl * fy) ** 2
     ref = np.exp(1j * (-2 * np.pi / wl * z * s / (1 + np.sqrt(1 - s)))) * np.exp(2j * np.pi * np.fmod(z, wl) / wl)
@@ -49,7 +49,7 @@ def test_square_grid_transfer_function_from_its_upper_triangle_matches_direct_ev
     dx, z, wl = 0.4e-6, 2e-3, 1.064e-6  # λ/dx = 2.66: evanescent corners; z: the band limit cuts
     half = _build_asm((n, n), np.complex128, dx, z, wl, 1.0, band_limit)
     h = np.ones((n, n), complex)
-    _apply_half(h, half)
+    _HalfTF(half, h.shape[0])(h)
     f = np.fft.fftfreq(n, dx)
     s = (wl * f[None, :]) ** 2 + (wl * f[:, None]) ** 2
     ref = _plane_phase(z, wl) * np.exp(1j * (-2 * np.pi / wl * z * s / (1.0 + np.sqrt(np.maximum(1.0 - s, 0.0)))))
@@ -143,8 +143,6 @@ def test_half_tf_rows_match_the_whole_multiply():
     """_HalfTF.rows on any row block equals the same rows of H built independently from
     its stored half: row i is stored row min(i, n - i) (fy(n - i) = -fy(i) in FFT
     order), for even and odd n."""
-    from waveoptics.propagators import _HalfTF
-
     for n in (8, 9):
         half = _build_asm((n, 7), np.complex128, 1e-4, 0.3, 1.064e-6, 1.0, False)
         assert half.shape[0] == n // 2 + 1
