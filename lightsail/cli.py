@@ -19,7 +19,7 @@ import sys
 import threading
 
 import lightsail.commands as _commands
-from lightsail._chain import exception_chain  # stdlib only: read when a signal's exception escapes
+from lightsail._chain import exception_chain, forget_signals, note_signal, noted_signal  # stdlib only
 from lightsail.commands import OneLineParser, run_command
 from lightsail.progress import add_progress_arguments
 
@@ -96,6 +96,7 @@ def _on_signal(signum, frame):
     :class:`_TerminatedEarly`, which :func:`main` reports."""
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, signal.SIG_IGN)
+    note_signal(signum)
     if signum == signal.SIGINT:
         raise KeyboardInterrupt
     errors = sys.modules.get("lightsail.errors")
@@ -114,7 +115,25 @@ def _early_signal_code(exc: BaseException) -> int | None:
             return 130
         if isinstance(e, (_TerminatedEarly, terminated)):
             return 143
-    return None
+    return _noted_code()
+
+
+def _noted_code() -> int | None:
+    """130 / 143 when the handler raised a signal's exception in this command (noted in
+    :mod:`lightsail._chain`, whatever became of the exception), else None."""
+    signum = noted_signal()
+    return None if signum is None else (130 if signum == signal.SIGINT else 143)
+
+
+def _quiet_unraisable(previous):
+    """A ``sys.unraisablehook`` that drops a signal's exception Python could not raise
+    (in a weakref callback: "Exception ignored", then the command went on) — :func:`main`
+    reports the signal — and passes anything else to ``previous``."""
+    def hook(unraisable):
+        if _noted_code() is not None and _early_signal_code(unraisable.exc_value) is not None:
+            return
+        previous(unraisable)
+    return hook
 
 
 def main(argv=None) -> int:
@@ -124,18 +143,26 @@ def main(argv=None) -> int:
     the previous ones restored on return)."""
     if threading.current_thread() is not threading.main_thread():
         return _main(argv)
+    forget_signals()
     old = {sig: signal.signal(sig, _on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    old_hook, sys.unraisablehook = sys.unraisablehook, _quiet_unraisable(sys.unraisablehook)
     try:
-        return _main(argv)
+        code = _main(argv)
+        lost = _noted_code()  # the signal's exception was dropped by Python and the command went on
+        if lost is None or code in (130, 143):
+            return code
+        code = lost
     except BaseException as e:  # a signal before lightsail.errors could report it (during its import)
         code = _early_signal_code(e)
         if code is None:
             raise
-        print(f"lightsail: {'interrupted' if code == 130 else 'terminated (SIGTERM)'}", file=sys.stderr)
-        return code
     finally:
+        sys.unraisablehook = old_hook
+        forget_signals()
         for sig, handler in old.items():
             signal.signal(sig, signal.SIG_DFL if handler is None else handler)
+    print(f"lightsail: {'interrupted' if code == 130 else 'terminated (SIGTERM)'}", file=sys.stderr)
+    return code
 
 
 def _wants_version(argv) -> bool:

@@ -80,10 +80,17 @@ def signal_cause(exc: BaseException):
     raised inside some machinery: a signal arriving while a class body's descriptors
     get their names becomes ``RuntimeError: Error calling __set_name__`` (seen at
     SIGTERM +0.11 s, in the stdlib's ipaddress), which must still end the command as
-    the signal does."""
-    from lightsail._chain import exception_chain
+    the signal does. Once the CLI's handler has raised a signal's exception in this
+    command, any exception stands for that signal (:mod:`lightsail._chain`: Python may
+    have replaced it)."""
+    import signal
 
-    return next((e for e in exception_chain(exc) if isinstance(e, (KeyboardInterrupt, Terminated))), None)
+    from lightsail._chain import exception_chain, noted_signal
+
+    found = next((e for e in exception_chain(exc) if isinstance(e, (KeyboardInterrupt, Terminated))), None)
+    if found is None and noted_signal() is not None:
+        return KeyboardInterrupt() if noted_signal() == signal.SIGINT else Terminated()
+    return found
 
 
 def classify(exc: BaseException) -> str:

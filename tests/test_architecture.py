@@ -55,6 +55,9 @@ _VALIDATION_MAY_IMPORT_COMMANDS = {
 _ALLOWED_CACHES = {
     "_defaults": "lazily built default backend instance per backend name; the same "
                  "whatever the call order (a cache of objects, not a setting)",
+    "_noted": "lightsail._chain: the signals the CLI's handler raised during the current "
+              "cli.main call, cleared on its entry and exit (a record of an event, not a setting: "
+              "Python can drop or replace a signal's exception)",
 }
 _MUTABLE_CALLS = {"dict", "list", "set", "defaultdict", "OrderedDict", "deque", "bytearray", "Counter"}
 _ALLOWED_MODULE_CALLS = {"ContextVar", "Lock", "RLock", "TypeVar"}

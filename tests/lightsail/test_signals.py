@@ -154,3 +154,55 @@ def test_a_wrapped_early_signal_is_recognised_before_lightsail_errors_is_whole()
     assert cli._early_signal_code(_wrapped_by_set_name(cli._TerminatedEarly())) == 143
     assert cli._early_signal_code(_wrapped_by_set_name(KeyboardInterrupt())) == 130
     assert cli._early_signal_code(RuntimeError("unrelated")) is None
+
+
+def _lost_in_a_weakref_callback(signum):
+    """The CLI's handler raising inside a weakref callback, as when the signal lands in
+    importlib's module-lock cleanup during an import (seen: SIGTERM +0.16 s, 2 runs in
+    240): Python prints "Exception ignored", drops the exception, and goes on."""
+    import gc
+    import weakref
+
+    from lightsail import cli
+
+    class Thing:
+        pass
+
+    thing = Thing()
+    ref = weakref.ref(thing, lambda _: cli._on_signal(signum, None))
+    del thing
+    gc.collect()
+    return ref
+
+
+def _replaced_by_a_type_error(signum):
+    """The handler's exception replaced by a C function's own (seen in numpy's import at
+    SIGTERM +0.14 s: ``TypeError: expected a message argument``, no context left)."""
+    from lightsail import cli
+
+    try:
+        cli._on_signal(signum, None)
+    except BaseException:  # noqa: BLE001 - dropped, as the C function did
+        pass
+    raise TypeError("expected a message argument")
+
+
+@pytest.mark.parametrize("lose", [_lost_in_a_weakref_callback, _replaced_by_a_type_error])
+@pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_a_signal_whose_exception_python_lost_still_ends_the_command_as_that_signal(lose, signum, code,
+                                                                                      monkeypatch, capsys):
+    """Exit 130 / 143 with one line on stderr (no "Exception ignored" traceback, no exit 0
+    or 1) whether Python dropped the handler's exception and the command went on, or
+    replaced it; the next command starts with no signal noted."""
+    from lightsail import cli
+
+    def run(argv):
+        lose(signum)
+        return 0
+
+    monkeypatch.setattr(cli, "_main", run)
+    assert cli.main(["plan"]) == code
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("lightsail: ") and "Traceback" not in err[0], err
+    monkeypatch.setattr(cli, "_main", lambda argv: 0)
+    assert cli.main(["plan"]) == 0 and capsys.readouterr().err == ""
